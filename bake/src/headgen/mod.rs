@@ -1,0 +1,1 @@
+//! The reference head generator (in progress).

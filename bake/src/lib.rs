@@ -1,0 +1,2 @@
+//! visema-bake: head mesh in, head pack out.
+pub mod headgen;

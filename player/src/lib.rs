@@ -1,0 +1,3 @@
+//! visema-player (in progress).
+#![cfg_attr(not(feature = "std"), no_std)]
+extern crate alloc;
