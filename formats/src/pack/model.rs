@@ -104,7 +104,11 @@ pub struct HeadFrame {
 impl HeadFrame {
     /// A mesh frame point (mesh units) in the head frame (mm).
     pub fn to_head(&self, p: [f32; 3]) -> [f32; 3] {
-        let d = [p[0] - self.origin[0], p[1] - self.origin[1], p[2] - self.origin[2]];
+        let d = [
+            p[0] - self.origin[0],
+            p[1] - self.origin[1],
+            p[2] - self.origin[2],
+        ];
         let r = &self.rotation;
         let s = self.mm_per_unit;
         [
@@ -117,7 +121,11 @@ impl HeadFrame {
     /// A head frame point (mm) in the mesh frame (mesh units).
     pub fn to_mesh(&self, h: [f32; 3]) -> [f32; 3] {
         let v = self.vector_to_mesh(h);
-        [v[0] + self.origin[0], v[1] + self.origin[1], v[2] + self.origin[2]]
+        [
+            v[0] + self.origin[0],
+            v[1] + self.origin[1],
+            v[2] + self.origin[2],
+        ]
     }
 
     /// A head frame displacement (mm) as a mesh frame displacement (mesh units).

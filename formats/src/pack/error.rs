@@ -1,0 +1,376 @@
+//! Errors of the head pack reader and writer.
+
+use core::fmt;
+
+/// A part of a head pack file, named in errors and in the section listing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Section {
+    /// The 32-byte file header.
+    Header,
+    /// The section table that follows the header.
+    Table,
+    /// Zero padding between sections or at the end of the file.
+    Padding,
+    /// `MESH`: counts, index width and bounding box.
+    Mesh,
+    /// `VPOS`: quantized vertex positions.
+    Positions,
+    /// `VNRM`: quantized vertex normals.
+    Normals,
+    /// `VTEX`: texture coordinates (optional).
+    Uvs,
+    /// `INDX`: triangle indices.
+    Indices,
+    /// `SUBM`: sub-mesh ranges, roles and names.
+    SubMeshes,
+    /// `FRAM`: the mesh-to-head-frame transform.
+    Frame,
+    /// `RIG_`: fiducial points, landmarks and the affected vertices.
+    Rig,
+    /// `LANG`: the language table (optional, opaque to this module).
+    Language,
+    /// `META`: provenance.
+    Metadata,
+    /// A section kind this reader does not know (its 4-byte kind code).
+    Unknown([u8; 4]),
+}
+
+impl Section {
+    /// The sections a v1 pack must contain.
+    pub const REQUIRED: [Section; 8] = [
+        Section::Mesh,
+        Section::Positions,
+        Section::Normals,
+        Section::Indices,
+        Section::SubMeshes,
+        Section::Frame,
+        Section::Rig,
+        Section::Metadata,
+    ];
+
+    /// The known section kinds in the order the writer places them.
+    pub const KNOWN: [Section; 10] = [
+        Section::Mesh,
+        Section::Positions,
+        Section::Normals,
+        Section::Uvs,
+        Section::Indices,
+        Section::SubMeshes,
+        Section::Frame,
+        Section::Rig,
+        Section::Language,
+        Section::Metadata,
+    ];
+
+    /// The 4-byte kind code stored in the section table (`None` for header, table, padding).
+    pub fn kind(self) -> Option<[u8; 4]> {
+        Some(match self {
+            Section::Mesh => *b"MESH",
+            Section::Positions => *b"VPOS",
+            Section::Normals => *b"VNRM",
+            Section::Uvs => *b"VTEX",
+            Section::Indices => *b"INDX",
+            Section::SubMeshes => *b"SUBM",
+            Section::Frame => *b"FRAM",
+            Section::Rig => *b"RIG_",
+            Section::Language => *b"LANG",
+            Section::Metadata => *b"META",
+            Section::Unknown(k) => k,
+            Section::Header | Section::Table | Section::Padding => return None,
+        })
+    }
+
+    /// The section of a kind code (`Unknown` for codes v1 does not define).
+    pub fn from_kind(kind: [u8; 4]) -> Section {
+        Section::KNOWN
+            .iter()
+            .copied()
+            .find(|s| s.kind() == Some(kind))
+            .unwrap_or(Section::Unknown(kind))
+    }
+
+    /// Whether the writer marks this section critical (readers that do not know it must reject
+    /// the file). Optional data (texture coordinates, language table, metadata) is not critical.
+    pub fn critical(self) -> bool {
+        !matches!(
+            self,
+            Section::Uvs | Section::Language | Section::Metadata | Section::Unknown(_)
+        )
+    }
+
+    /// Lower-case name used in messages (`rig`, `sub-meshes`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            Section::Header => "header",
+            Section::Table => "section table",
+            Section::Padding => "padding",
+            Section::Mesh => "mesh",
+            Section::Positions => "positions",
+            Section::Normals => "normals",
+            Section::Uvs => "uvs",
+            Section::Indices => "indices",
+            Section::SubMeshes => "sub-meshes",
+            Section::Frame => "frame",
+            Section::Rig => "rig",
+            Section::Language => "language",
+            Section::Metadata => "metadata",
+            Section::Unknown(_) => "unknown",
+        }
+    }
+}
+
+impl fmt::Display for Section {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Section::Header | Section::Table | Section::Padding => f.write_str(self.name()),
+            Section::Unknown(k) => {
+                f.write_str("section '")?;
+                for &b in k {
+                    if b.is_ascii_graphic() || b == b' ' {
+                        write!(f, "{}", b as char)?;
+                    } else {
+                        write!(f, "\\x{b:02x}")?;
+                    }
+                }
+                f.write_str("'")
+            }
+            _ => write!(f, "{} section", self.name()),
+        }
+    }
+}
+
+/// A rule of SPEC.md ("Validation") that a decoded pack, or a pack given to the writer, breaks.
+/// Element numbers are 0-based positions in the corresponding `Vec` of [`super::HeadPack`].
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Invalid {
+    /// A count does not fit the format's 32-bit fields.
+    #[error("{what} count {count} exceeds the format's limit of {limit}")]
+    TooMany {
+        what: &'static str,
+        count: usize,
+        limit: u64,
+    },
+    /// A per-vertex array's length differs from the vertex count.
+    #[error("{what} has {found} entries but the mesh has {vertices} vertices")]
+    VertexArrayLength {
+        what: &'static str,
+        found: usize,
+        vertices: usize,
+    },
+    /// A position coordinate is NaN or infinite.
+    #[error("position of vertex {vertex} is not finite")]
+    PositionNotFinite { vertex: usize },
+    /// The bounding box is not finite or has min > max.
+    #[error("bounding box axis {axis} is invalid (min {min}, max {max})")]
+    BadBounds { axis: usize, min: f32, max: f32 },
+    /// A normal is NaN, infinite, or has a component outside [-1, 1].
+    #[error("normal of vertex {vertex} has a component that is not finite or outside [-1, 1]")]
+    NormalOutOfRange { vertex: usize },
+    /// A normal's length is too far from 1.
+    #[error("normal of vertex {vertex} has length {length}, not 1")]
+    NormalNotUnit { vertex: usize, length: f32 },
+    /// A texture coordinate is NaN or infinite.
+    #[error("uv of vertex {vertex} is not finite")]
+    UvNotFinite { vertex: usize },
+    /// The index count is not a multiple of 3.
+    #[error("index count {count} is not a multiple of 3")]
+    IndexCountNotTriangles { count: usize },
+    /// A sub-mesh's vertex or index range does not start where the previous one ended.
+    #[error(
+        "sub-mesh {submesh} {what} range starts at {found}, expected {expected} (sub-meshes cover the mesh in order)"
+    )]
+    SubMeshNotContiguous {
+        submesh: usize,
+        what: &'static str,
+        found: u64,
+        expected: u64,
+    },
+    /// The sub-meshes do not cover all vertices or all indices.
+    #[error("sub-meshes cover {covered} {what} but the mesh has {total}")]
+    SubMeshCoverage {
+        what: &'static str,
+        covered: u64,
+        total: u64,
+    },
+    /// A sub-mesh's index count is not a multiple of 3.
+    #[error("sub-mesh {submesh} has {count} indices, not a multiple of 3")]
+    SubMeshNotTriangles { submesh: usize, count: u32 },
+    /// A triangle index lies outside its sub-mesh's vertex range.
+    #[error("index {position} is {value}, outside sub-mesh {submesh} (vertices {first}..{end})")]
+    IndexOutOfSubMesh {
+        position: usize,
+        value: u32,
+        submesh: usize,
+        first: u32,
+        end: u64,
+    },
+    /// The frame's rotation, origin or scale has a NaN or infinity.
+    #[error("head frame {what} is not finite")]
+    FrameNotFinite { what: &'static str },
+    /// The frame's rotation is not orthonormal with determinant +1 (tolerance 1e-3).
+    #[error("head frame rotation is not a proper rotation (deviation {deviation})")]
+    NotARotation { deviation: f32 },
+    /// The scale is not > 0.
+    #[error("head frame mm_per_unit is {value}, must be > 0")]
+    BadScale { value: f32 },
+    /// A rig point (P1..P4, TMJ) or the mouth width is NaN or infinite.
+    #[error("rig {what} is not finite")]
+    RigNotFinite { what: &'static str },
+    /// The mouth width is not > 0.
+    #[error("rig mouth width is {value} mm, must be > 0")]
+    BadMouthWidth { value: f32 },
+    /// A landmark vertex index (lip pair or corner) is out of range.
+    #[error("rig {what} vertex {index} out of range (mesh has {vertices} vertices)")]
+    LandmarkOutOfRange {
+        what: &'static str,
+        index: u32,
+        vertices: usize,
+    },
+    /// A rig vertex index is out of range.
+    #[error("rig vertex {entry}: vertex index {index} out of range (mesh has {vertices} vertices)")]
+    RigVertexOutOfRange {
+        entry: usize,
+        index: u32,
+        vertices: usize,
+    },
+    /// Rig vertex indices are not strictly increasing.
+    #[error(
+        "rig vertex {entry}: vertex index {index} does not follow {previous} (indices must strictly increase)"
+    )]
+    RigNotIncreasing {
+        entry: usize,
+        index: u32,
+        previous: u32,
+    },
+    /// A rig factor is NaN or outside its range ([0, 1], side [-1, 1]).
+    #[error("rig vertex {entry}: {factor} factor {value} is outside [{min}, 1]")]
+    RigFactorOutOfRange {
+        entry: usize,
+        factor: &'static str,
+        value: f32,
+        min: f32,
+    },
+    /// A rig vertex has both an upper and a lower factor > 0.
+    #[error("rig vertex {entry} (vertex {index}) has both upper and lower factors > 0")]
+    RigBothLips { entry: usize, index: u32 },
+    /// Metadata parameters are not sorted by key, or a key repeats.
+    #[error(
+        "metadata parameter {entry} ({key:?}) is not after the previous key (keys must be sorted and unique)"
+    )]
+    ParamsNotSorted {
+        entry: usize,
+        key: alloc::string::String,
+    },
+}
+
+/// The writer refused a pack: it breaks a rule of SPEC.md ("Validation").
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PackWriteError {
+    /// The content breaks a rule; nothing was written.
+    #[error("cannot write head pack: {0}")]
+    Invalid(#[from] Invalid),
+    /// The written bytes did not read back (a bug in this module; see [`super::quantized`]).
+    #[error("internal error: the written pack does not read back: {0}")]
+    Internal(PackError),
+}
+
+/// What is wrong with a head pack file (see [`PackError`] for where).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PackErrorKind {
+    /// The file does not start with the head pack signature.
+    #[error("not a visema head pack (bad signature)")]
+    BadMagic,
+    /// A structure extends past the end of the data.
+    #[error("truncated: needs {needed} bytes, {available} available")]
+    Truncated { needed: u64, available: u64 },
+    /// The major version is not 1.
+    #[error("unsupported version {major}.{minor} (this reader reads 1.x)")]
+    UnsupportedVersion { major: u16, minor: u16 },
+    /// A reserved field or flag bit is not zero.
+    #[error("reserved field is {value:#x}, must be 0")]
+    Reserved { value: u64 },
+    /// The header's file size differs from the data's length.
+    #[error("header says the file is {header} bytes but it is {actual} bytes")]
+    FileSize { header: u64, actual: u64 },
+    /// The section table does not fit the file.
+    #[error("section table of {count} entries does not fit a file of {file_size} bytes")]
+    TableTooLarge { count: u32, file_size: u64 },
+    /// A stored checksum does not match the bytes.
+    #[error("checksum mismatch: stored {stored:#010x}, computed {computed:#010x}")]
+    Checksum { stored: u32, computed: u32 },
+    /// A section offset is not a multiple of 16.
+    #[error("offset {offset} is not aligned to 16 bytes")]
+    Misaligned { offset: u64 },
+    /// A section starts before the previous one (or the table) ends.
+    #[error("starts at {offset}, overlapping the previous part which ends at {previous_end}")]
+    Overlap { offset: u64, previous_end: u64 },
+    /// A section starts after the padded end of the previous one.
+    #[error("starts at {offset}, leaving a gap after the previous part (expected {expected})")]
+    Gap { offset: u64, expected: u64 },
+    /// A section extends past the end of the file.
+    #[error("extends to byte {end}, past the end of the file ({file_size} bytes)")]
+    OutOfBounds { end: u64, file_size: u64 },
+    /// The file does not end at the padded end of the last section.
+    #[error("file is {file_size} bytes, expected {expected} after the last section")]
+    TrailingBytes { file_size: u64, expected: u64 },
+    /// A padding byte is not zero.
+    #[error("padding byte is {value:#04x}, must be 0")]
+    NonZeroPadding { value: u8 },
+    /// A section kind appears twice.
+    #[error("appears twice in the section table")]
+    Duplicate,
+    /// An unknown section is marked critical: this reader cannot use the file.
+    #[error("unknown critical section (written by a newer tool?)")]
+    UnknownCritical,
+    /// A required section is absent.
+    #[error("is missing")]
+    Missing,
+    /// A section's length does not match its content.
+    #[error("length is {actual} bytes, expected {expected}")]
+    Length { expected: u64, actual: u64 },
+    /// The index width is not the one the vertex count calls for.
+    #[error(
+        "index width {width} bytes is invalid for {vertices} vertices (2 when <= 65536, else 4)"
+    )]
+    IndexWidth { width: u8, vertices: u32 },
+    /// A quantized value is outside its allowed range.
+    #[error("{what} value {value} is outside the quantized range")]
+    QuantOutOfRange { what: &'static str, value: i64 },
+    /// A sub-mesh role byte is not a defined role.
+    #[error("unknown sub-mesh role {value}")]
+    BadRole { value: u8 },
+    /// A string is not valid UTF-8.
+    #[error("{what} is not valid UTF-8")]
+    BadUtf8 { what: &'static str },
+    /// The decoded content breaks a rule.
+    #[error("{0}")]
+    Invalid(Invalid),
+}
+
+/// A head pack file could not be read: what is wrong and where.
+///
+/// Displays as `rig section at byte 1234: rig vertex 3: vertex index 70000 out of range (mesh has
+/// 5000 vertices)`.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{section} at byte {offset}: {kind}")]
+pub struct PackError {
+    /// The part of the file where the problem is.
+    pub section: Section,
+    /// Absolute byte offset in the file of the offending field or element.
+    pub offset: usize,
+    /// What is wrong.
+    pub kind: PackErrorKind,
+}
+
+impl PackError {
+    pub(crate) fn new(section: Section, offset: usize, kind: PackErrorKind) -> Self {
+        PackError {
+            section,
+            offset,
+            kind,
+        }
+    }
+}

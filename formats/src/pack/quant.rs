@@ -1,0 +1,130 @@
+//! The quantization formulas of head pack v1 (SPEC.md, "Quantization"), in one place so the
+//! writer, the reader and the documented error bounds agree.
+//!
+//! Encoding is done in binary64 and rounds half away from zero; decoding is specified operation by
+//! operation so that any IEEE 754 reader gets the same bits.
+
+/// Largest value of an unsigned 16-bit quantized number (`unorm16`).
+pub const UNORM16_MAX: u16 = u16::MAX;
+/// Largest magnitude of a signed 16-bit quantized number (`snorm16`); -32768 is not allowed.
+pub const SNORM16_MAX: i16 = i16::MAX;
+
+/// Rounds half away from zero, exactly (no `x + 0.5` double rounding), for |x| < 2^52.
+/// Values outside that range are returned truncated, which the callers clamp anyway.
+fn round_half_away(x: f64) -> f64 {
+    let a = if x < 0.0 { -x } else { x };
+    if a >= 4_503_599_627_370_496.0 {
+        return x;
+    }
+    let t = a as i64 as f64; // truncation, exact for a < 2^52
+    let r = if a - t >= 0.5 { t + 1.0 } else { t };
+    if x < 0.0 { -r } else { r }
+}
+
+/// Quantizes a coordinate `x` of an axis whose bounding range is `[min, max]` (mesh units) to u16:
+/// `q = round((x - min) * 65535 / (max - min))`, clamped to 0..=65535, 0 when `max == min`.
+pub fn encode_position(x: f32, min: f32, max: f32) -> u16 {
+    let d = max as f64 - min as f64;
+    if d <= 0.0 {
+        return 0;
+    }
+    let t = round_half_away((x as f64 - min as f64) * 65535.0 / d);
+    t.clamp(0.0, 65535.0) as u16
+}
+
+/// Decodes a quantized coordinate: `f32(min + (q * (max - min)) / 65535)` evaluated in binary64.
+/// `q = 0` gives `min` and `q = 65535` gives `max` exactly.
+pub fn decode_position(q: u16, min: f32, max: f32) -> f32 {
+    let d = max as f64 - min as f64;
+    (min as f64 + (q as f64 * d) / 65535.0) as f32
+}
+
+/// Quantizes a value in [0, 1] to u16: `q = round(v * 65535)`, clamped.
+pub fn encode_unorm16(v: f32) -> u16 {
+    round_half_away(v as f64 * 65535.0).clamp(0.0, 65535.0) as u16
+}
+
+/// Decodes a u16 to [0, 1]: `f32(q) / 65535` in binary32.
+pub fn decode_unorm16(q: u16) -> f32 {
+    q as f32 / 65535.0
+}
+
+/// Quantizes a value in [-1, 1] to i16: `q = round(v * 32767)`, clamped to -32767..=32767.
+pub fn encode_snorm16(v: f32) -> i16 {
+    round_half_away(v as f64 * 32767.0).clamp(-32767.0, 32767.0) as i16
+}
+
+/// Decodes an i16 in -32767..=32767 to [-1, 1]: `f32(q) / 32767` in binary32.
+pub fn decode_snorm16(q: i16) -> f32 {
+    q as f32 / 32767.0
+}
+
+/// Largest error of a decoded `unorm16` value: half a step plus binary32 rounding, 1/131070 + 2^-24.
+pub const UNORM16_ERROR: f32 = 1.0 / 131_070.0 + 1.0 / 16_777_216.0;
+/// Largest error of a decoded `snorm16` value (normals, side): 1/65534 + 2^-24.
+pub const SNORM16_ERROR: f32 = 1.0 / 65_534.0 + 1.0 / 16_777_216.0;
+
+/// Per axis, the largest distance (mesh units) between a coordinate in `[min, max]` and its
+/// decoded value: half a quantization step, `(max - min) / 131070`, plus half a binary32 spacing
+/// at the largest magnitude of the range (the decoded value is rounded to f32).
+pub fn position_axis_error(min: f32, max: f32) -> f32 {
+    let d = max as f64 - min as f64;
+    let m = (min as f64).abs().max((max as f64).abs());
+    let bound = d / 131_070.0 + m / 16_777_216.0;
+    // Round up so the f32 result is never below the true bound.
+    (bound * (1.0 + 1e-6)) as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rounding_is_half_away_from_zero_and_exact() {
+        assert_eq!(round_half_away(0.5), 1.0);
+        assert_eq!(round_half_away(-0.5), -1.0);
+        assert_eq!(round_half_away(0.499_999_999_999_999_94), 0.0);
+        assert_eq!(round_half_away(2.5), 3.0);
+        assert_eq!(round_half_away(-2.4), -2.0);
+    }
+
+    #[test]
+    fn position_extremes_are_exact() {
+        let (lo, hi) = (-0.123_456_7f32, 0.987_654_3f32);
+        assert_eq!(encode_position(lo, lo, hi), 0);
+        assert_eq!(encode_position(hi, lo, hi), 65535);
+        assert_eq!(decode_position(0, lo, hi), lo);
+        assert_eq!(decode_position(65535, lo, hi), hi);
+        assert_eq!(encode_position(5.0, 5.0, 5.0), 0);
+        assert_eq!(decode_position(0, 5.0, 5.0), 5.0);
+    }
+
+    #[test]
+    fn decode_then_encode_is_identity() {
+        for q in 0..=u16::MAX {
+            assert_eq!(encode_unorm16(decode_unorm16(q)), q);
+            assert_eq!(
+                encode_position(decode_position(q, -1.5, 2.25), -1.5, 2.25),
+                q
+            );
+        }
+        for q in -32767..=32767i16 {
+            assert_eq!(encode_snorm16(decode_snorm16(q)), q);
+        }
+    }
+
+    #[test]
+    fn error_bounds_hold() {
+        let (lo, hi) = (-3.0f32, 7.0f32);
+        let e = position_axis_error(lo, hi);
+        for i in 0..=10_000 {
+            let x = lo + (hi - lo) * (i as f32 / 10_000.0);
+            let y = decode_position(encode_position(x, lo, hi), lo, hi);
+            assert!((x - y).abs() <= e, "{x} -> {y}");
+            let v = i as f32 / 10_000.0;
+            assert!((decode_unorm16(encode_unorm16(v)) - v).abs() <= UNORM16_ERROR);
+            let s = 2.0 * v - 1.0;
+            assert!((decode_snorm16(encode_snorm16(s)) - s).abs() <= SNORM16_ERROR);
+        }
+    }
+}

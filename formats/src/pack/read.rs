@@ -1,0 +1,780 @@
+//! The validating reader: header and section table ([`PackView`]), then each section.
+//!
+//! Every count is checked against the length of the section that holds it before anything is
+//! allocated, so no allocation exceeds a small multiple of the input's length (decoded arrays are
+//! at most 3 × their stored size). Every read goes through bounds-checked helpers.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use super::crc::{Crc32c, crc32c};
+use super::error::{Invalid, PackError, PackErrorKind as K, Section};
+use super::layout::*;
+use super::model::{HeadFrame, HeadPack, Mesh, Metadata, Rig, RigVertex, Role, SubMesh};
+use super::quant;
+use super::validate::{self, Stage};
+use super::write::index_width;
+
+/// One entry of the section table, as found in the file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SectionInfo {
+    /// The section (`Section::Unknown` for kinds v1 does not define).
+    pub section: Section,
+    /// The 4-byte kind code.
+    pub kind: [u8; 4],
+    /// Whether the critical flag is set.
+    pub critical: bool,
+    /// Byte offset of the section's first byte in the file (a multiple of 16).
+    pub offset: usize,
+    /// Length of the section in bytes (padding excluded).
+    pub length: usize,
+    /// Byte offset of this section's table entry in the file.
+    pub entry_offset: usize,
+    /// The CRC-32C stored in the table.
+    pub stored_checksum: u32,
+    /// The CRC-32C of the section's bytes as found.
+    pub computed_checksum: u32,
+}
+
+impl SectionInfo {
+    /// Whether the stored checksum matches the section's bytes.
+    pub fn checksum_ok(&self) -> bool {
+        self.stored_checksum == self.computed_checksum
+    }
+}
+
+fn err(section: Section, offset: usize, kind: K) -> PackError {
+    PackError::new(section, offset, kind)
+}
+
+fn array<const N: usize>(b: &[u8], at: usize) -> Option<[u8; N]> {
+    b.get(at..at.checked_add(N)?)?.try_into().ok()
+}
+
+/// Bounds-checked little-endian reads inside one section; errors carry absolute offsets.
+#[derive(Clone, Copy)]
+struct Sec<'a> {
+    section: Section,
+    base: usize,
+    b: &'a [u8],
+}
+
+impl<'a> Sec<'a> {
+    fn err(&self, at: usize, kind: K) -> PackError {
+        err(self.section, self.base.saturating_add(at), kind)
+    }
+    fn bytes<const N: usize>(&self, at: usize) -> Result<[u8; N], PackError> {
+        array::<N>(self.b, at).ok_or_else(|| {
+            self.err(
+                at,
+                K::Truncated {
+                    needed: at as u64 + N as u64,
+                    available: self.b.len() as u64,
+                },
+            )
+        })
+    }
+    fn slice(&self, at: usize, n: usize) -> Result<&'a [u8], PackError> {
+        at.checked_add(n)
+            .and_then(|end| self.b.get(at..end))
+            .ok_or_else(|| {
+                self.err(
+                    at,
+                    K::Truncated {
+                        needed: at as u64 + n as u64,
+                        available: self.b.len() as u64,
+                    },
+                )
+            })
+    }
+    fn u16(&self, at: usize) -> Result<u16, PackError> {
+        self.bytes(at).map(u16::from_le_bytes)
+    }
+    fn i16(&self, at: usize) -> Result<i16, PackError> {
+        self.bytes(at).map(i16::from_le_bytes)
+    }
+    fn u32(&self, at: usize) -> Result<u32, PackError> {
+        self.bytes(at).map(u32::from_le_bytes)
+    }
+    fn f32(&self, at: usize) -> Result<f32, PackError> {
+        self.bytes(at).map(f32::from_le_bytes)
+    }
+    fn f32x3(&self, at: usize) -> Result<[f32; 3], PackError> {
+        Ok([self.f32(at)?, self.f32(at + 4)?, self.f32(at + 8)?])
+    }
+    /// Error unless `n` bytes at `at` are all zero.
+    fn zero(&self, at: usize, n: usize) -> Result<(), PackError> {
+        let s = self.slice(at, n)?;
+        match s.iter().position(|&x| x != 0) {
+            Some(i) => Err(self.err(at + i, K::Reserved { value: s[i] as u64 })),
+            None => Ok(()),
+        }
+    }
+    /// Error unless the section is exactly `expected` bytes long.
+    fn exact_len(&self, expected: u64) -> Result<(), PackError> {
+        if self.b.len() as u64 != expected {
+            return Err(self.err(
+                0,
+                K::Length {
+                    expected,
+                    actual: self.b.len() as u64,
+                },
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Header, section table and layout checks (SPEC.md "Reading", steps 1-9); checksums are
+/// computed but not enforced, which [`list_sections`] relies on.
+fn parse_table(bytes: &[u8]) -> Result<((u16, u16), Vec<SectionInfo>), PackError> {
+    let len = bytes.len() as u64;
+    let h = Sec {
+        section: Section::Header,
+        base: 0,
+        b: bytes,
+    };
+    if let Some(i) = (0..bytes.len().min(MAGIC.len())).find(|&i| bytes[i] != MAGIC[i]) {
+        return Err(h.err(i, K::BadMagic));
+    }
+    if bytes.len() < HEADER_LEN {
+        return Err(h.err(
+            bytes.len(),
+            K::Truncated {
+                needed: HEADER_LEN as u64,
+                available: len,
+            },
+        ));
+    }
+    let major = h.u16(8)?;
+    let minor = h.u16(10)?;
+    if major != VERSION_MAJOR {
+        return Err(h.err(8, K::UnsupportedVersion { major, minor }));
+    }
+    let flags = h.u32(12)?;
+    if flags != 0 {
+        return Err(h.err(
+            12,
+            K::Reserved {
+                value: flags as u64,
+            },
+        ));
+    }
+    let file_size = u64::from_le_bytes(h.bytes(16)?);
+    if file_size != len {
+        return Err(h.err(
+            16,
+            K::FileSize {
+                header: file_size,
+                actual: len,
+            },
+        ));
+    }
+    let count = h.u32(24)?;
+    let table_end = HEADER_LEN as u64 + ENTRY_LEN as u64 * count as u64;
+    if table_end > len {
+        return Err(h.err(
+            24,
+            K::TableTooLarge {
+                count,
+                file_size: len,
+            },
+        ));
+    }
+    let table_end = table_end as usize; // <= len, fits usize
+    let stored = h.u32(28)?;
+    let mut c = Crc32c::new();
+    c.update(&bytes[..28]);
+    c.update(&bytes[HEADER_LEN..table_end]);
+    let computed = c.finish();
+    if stored != computed {
+        return Err(err(Section::Table, 28, K::Checksum { stored, computed }));
+    }
+
+    let t = Sec {
+        section: Section::Table,
+        base: 0,
+        b: bytes,
+    };
+    // count * ENTRY_LEN <= len, so this allocation is bounded by the input.
+    let mut infos: Vec<SectionInfo> = Vec::with_capacity(count as usize);
+    let mut prev_end = table_end as u64;
+    for i in 0..count as usize {
+        let e = HEADER_LEN + ENTRY_LEN * i;
+        let kind: [u8; 4] = t.bytes(e)?;
+        let eflags = t.u32(e + 4)?;
+        if eflags & !FLAG_CRITICAL != 0 {
+            return Err(t.err(
+                e + 4,
+                K::Reserved {
+                    value: eflags as u64,
+                },
+            ));
+        }
+        let offset = u64::from_le_bytes(t.bytes(e + 8)?);
+        let length = u64::from_le_bytes(t.bytes(e + 16)?);
+        let stored_checksum = t.u32(e + 24)?;
+        let reserved = t.u32(e + 28)?;
+        if reserved != 0 {
+            return Err(t.err(
+                e + 28,
+                K::Reserved {
+                    value: reserved as u64,
+                },
+            ));
+        }
+        if offset % ALIGN as u64 != 0 {
+            return Err(t.err(e + 8, K::Misaligned { offset }));
+        }
+        if offset < prev_end {
+            return Err(t.err(
+                e + 8,
+                K::Overlap {
+                    offset,
+                    previous_end: prev_end,
+                },
+            ));
+        }
+        let expected = align_up(prev_end).unwrap_or(u64::MAX);
+        if offset > expected {
+            return Err(t.err(e + 8, K::Gap { offset, expected }));
+        }
+        let end = offset.saturating_add(length);
+        if end > len {
+            return Err(t.err(
+                e + 16,
+                K::OutOfBounds {
+                    end,
+                    file_size: len,
+                },
+            ));
+        }
+        // offset <= end <= len: both fit usize.
+        let (offset, end_us) = (offset as usize, end as usize);
+        infos.push(SectionInfo {
+            section: Section::from_kind(kind),
+            kind,
+            critical: eflags & FLAG_CRITICAL != 0,
+            offset,
+            length: end_us - offset,
+            entry_offset: e,
+            stored_checksum,
+            computed_checksum: crc32c(&bytes[offset..end_us]),
+        });
+        prev_end = end;
+    }
+    let expected = align_up(prev_end).unwrap_or(u64::MAX);
+    if len != expected {
+        return Err(err(
+            Section::Padding,
+            prev_end as usize,
+            K::TrailingBytes {
+                file_size: len,
+                expected,
+            },
+        ));
+    }
+    // Padding: everything between the table and the first section, between sections, and after
+    // the last one must be zero.
+    let mut cursor = table_end;
+    for s in infos
+        .iter()
+        .map(|s| (s.offset, s.offset + s.length))
+        .chain(core::iter::once((bytes.len(), bytes.len())))
+    {
+        if let Some(i) = bytes[cursor..s.0].iter().position(|&b| b != 0) {
+            return Err(err(
+                Section::Padding,
+                cursor + i,
+                K::NonZeroPadding {
+                    value: bytes[cursor + i],
+                },
+            ));
+        }
+        cursor = s.1;
+    }
+    // Duplicates, in O(n log n) so that a hostile table of many entries stays cheap.
+    let mut kinds: Vec<([u8; 4], usize)> = infos.iter().map(|s| (s.kind, s.entry_offset)).collect();
+    kinds.sort_unstable();
+    if let Some(w) = kinds.windows(2).find(|w| w[0].0 == w[1].0) {
+        let later = w[0].1.max(w[1].1);
+        return Err(err(Section::Table, later, K::Duplicate));
+    }
+    Ok(((major, minor), infos))
+}
+
+/// The section table of a file, checking the header, the table's checksum, the layout and the
+/// padding, but **not** the sections' checksums or content: for diagnostics (`visema-play
+/// inspect` of a damaged file), compare `stored_checksum` with `computed_checksum`.
+///
+/// Cost: O(file length) (every section's CRC is computed).
+pub fn list_sections(bytes: &[u8]) -> Result<Vec<SectionInfo>, PackError> {
+    parse_table(bytes).map(|(_, s)| s)
+}
+
+/// A structurally valid head pack borrowed from its bytes: header, table, layout, padding and
+/// every section checksum checked, required sections present, no unknown critical section.
+///
+/// Section contents are not decoded: [`PackView::section`] gives each section's bytes in place
+/// (16-byte aligned relative to the file start) for zero-copy use; [`PackView::decode`] (or
+/// [`read`]) decodes and validates them.
+#[derive(Clone, Debug)]
+pub struct PackView<'a> {
+    bytes: &'a [u8],
+    version: (u16, u16),
+    sections: Vec<SectionInfo>,
+}
+
+impl<'a> PackView<'a> {
+    /// Checks the structure of `bytes` (SPEC.md "Reading", steps 1-11). Cost: O(file length).
+    pub fn open(bytes: &'a [u8]) -> Result<Self, PackError> {
+        let (version, sections) = parse_table(bytes)?;
+        for s in &sections {
+            if !s.checksum_ok() {
+                return Err(err(
+                    s.section,
+                    s.offset,
+                    K::Checksum {
+                        stored: s.stored_checksum,
+                        computed: s.computed_checksum,
+                    },
+                ));
+            }
+            if matches!(s.section, Section::Unknown(_)) && s.critical {
+                return Err(err(s.section, s.entry_offset, K::UnknownCritical));
+            }
+        }
+        for r in Section::REQUIRED {
+            if !sections.iter().any(|s| s.section == r) {
+                return Err(err(r, HEADER_LEN, K::Missing));
+            }
+        }
+        Ok(PackView {
+            bytes,
+            version,
+            sections,
+        })
+    }
+
+    /// `(major, minor)` version from the header.
+    pub fn version(&self) -> (u16, u16) {
+        self.version
+    }
+
+    /// The whole file.
+    pub fn bytes(&self) -> &'a [u8] {
+        self.bytes
+    }
+
+    /// The section table in file order (unknown sections included).
+    pub fn sections(&self) -> &[SectionInfo] {
+        &self.sections
+    }
+
+    /// The table entry of a section, if present.
+    pub fn info(&self, section: Section) -> Option<&SectionInfo> {
+        self.sections.iter().find(|s| s.section == section)
+    }
+
+    /// The bytes of a section, in place, if present.
+    pub fn section(&self, section: Section) -> Option<&'a [u8]> {
+        let s = self.info(section)?;
+        self.bytes.get(s.offset..s.offset + s.length)
+    }
+
+    fn sec(&self, section: Section) -> Option<Sec<'a>> {
+        let s = self.info(section)?;
+        Some(Sec {
+            section,
+            base: s.offset,
+            b: self.bytes.get(s.offset..s.offset + s.length)?,
+        })
+    }
+
+    fn required(&self, section: Section) -> Result<Sec<'a>, PackError> {
+        self.sec(section)
+            .ok_or_else(|| err(section, HEADER_LEN, K::Missing))
+    }
+
+    fn base(&self, section: Section) -> usize {
+        self.info(section).map(|s| s.offset).unwrap_or(0)
+    }
+
+    /// Decodes and validates every known section (SPEC.md "Reading", steps 12-13). Unknown
+    /// non-critical sections are skipped.
+    ///
+    /// Cost: O(file length); allocates the decoded pack (at most about 3 × the file length).
+    pub fn decode(&self) -> Result<HeadPack, PackError> {
+        let mh = self.required(Section::Mesh)?;
+        mh.exact_len(MESH_LEN as u64)?;
+        let vertices = mh.u32(0)?;
+        let index_count = mh.u32(4)?;
+        let width = mh.bytes::<1>(8)?[0];
+        mh.zero(9, 3)?;
+        let lo = mh.f32x3(12)?;
+        let hi = mh.f32x3(24)?;
+        mh.zero(36, 12)?;
+        if width != index_width(vertices) {
+            return Err(mh.err(8, K::IndexWidth { width, vertices }));
+        }
+        if !index_count.is_multiple_of(3) {
+            return Err(mh.err(
+                4,
+                K::Invalid(Invalid::IndexCountNotTriangles {
+                    count: index_count as usize,
+                }),
+            ));
+        }
+        for a in 0..3 {
+            if !(lo[a].is_finite() && hi[a].is_finite() && lo[a] <= hi[a]) {
+                return Err(mh.err(
+                    12 + 4 * a,
+                    K::Invalid(Invalid::BadBounds {
+                        axis: a,
+                        min: lo[a],
+                        max: hi[a],
+                    }),
+                ));
+            }
+        }
+        let n = vertices as usize;
+
+        let ps = self.required(Section::Positions)?;
+        ps.exact_len(vertices as u64 * POSITION_STRIDE as u64)?;
+        let mut positions = Vec::with_capacity(n);
+        for c in ps.b.chunks_exact(POSITION_STRIDE) {
+            let q = |i: usize| u16::from_le_bytes([c[2 * i], c[2 * i + 1]]);
+            positions.push([
+                quant::decode_position(q(0), lo[0], hi[0]),
+                quant::decode_position(q(1), lo[1], hi[1]),
+                quant::decode_position(q(2), lo[2], hi[2]),
+            ]);
+        }
+
+        let ns = self.required(Section::Normals)?;
+        ns.exact_len(vertices as u64 * NORMAL_STRIDE as u64)?;
+        let mut normals = Vec::with_capacity(n);
+        for (v, c) in ns.b.chunks_exact(NORMAL_STRIDE).enumerate() {
+            let mut out = [0.0f32; 3];
+            for (i, o) in out.iter_mut().enumerate() {
+                let q = i16::from_le_bytes([c[2 * i], c[2 * i + 1]]);
+                if q == i16::MIN {
+                    return Err(ns.err(
+                        v * NORMAL_STRIDE + 2 * i,
+                        K::QuantOutOfRange {
+                            what: "normal component",
+                            value: q as i64,
+                        },
+                    ));
+                }
+                *o = quant::decode_snorm16(q);
+            }
+            normals.push(out);
+        }
+
+        let uvs = match self.sec(Section::Uvs) {
+            None => None,
+            Some(us) => {
+                us.exact_len(vertices as u64 * UV_STRIDE as u64)?;
+                let mut uvs = Vec::with_capacity(n);
+                for c in us.b.chunks_exact(UV_STRIDE) {
+                    uvs.push([
+                        f32::from_le_bytes([c[0], c[1], c[2], c[3]]),
+                        f32::from_le_bytes([c[4], c[5], c[6], c[7]]),
+                    ]);
+                }
+                Some(uvs)
+            }
+        };
+
+        let is = self.required(Section::Indices)?;
+        is.exact_len(index_count as u64 * width as u64)?;
+        let mut indices = Vec::with_capacity(index_count as usize);
+        if width == 2 {
+            for c in is.b.chunks_exact(2) {
+                indices.push(u16::from_le_bytes([c[0], c[1]]) as u32);
+            }
+        } else {
+            for c in is.b.chunks_exact(4) {
+                indices.push(u32::from_le_bytes([c[0], c[1], c[2], c[3]]));
+            }
+        }
+
+        let submeshes = self.submeshes()?;
+        let frame = self.frame()?;
+        let rig = self.rig()?;
+        let language = self.sec(Section::Language).map(|s| s.b.to_vec());
+        let meta = self.meta()?;
+
+        let pack = HeadPack {
+            mesh: Mesh {
+                positions,
+                normals,
+                uvs,
+                indices,
+                submeshes,
+            },
+            frame,
+            rig,
+            language,
+            meta,
+        };
+        if let Err(e) = validate::check(&pack, Stage::Read) {
+            let (section, offset) = self.locate(&e, width as usize);
+            return Err(err(section, offset, K::Invalid(e)));
+        }
+        Ok(pack)
+    }
+
+    fn submeshes(&self) -> Result<Vec<SubMesh>, PackError> {
+        let s = self.required(Section::SubMeshes)?;
+        let count = s.u32(0)?;
+        s.zero(4, 4)?;
+        let records_end = SUBMESH_HEADER_LEN as u64 + SUBMESH_RECORD_LEN as u64 * count as u64;
+        if records_end > s.b.len() as u64 {
+            return Err(s.err(
+                0,
+                K::Length {
+                    expected: records_end,
+                    actual: s.b.len() as u64,
+                },
+            ));
+        }
+        // Checked above: count records fit the section, which fits the file.
+        let mut out = Vec::with_capacity(count as usize);
+        let mut name_at = records_end as usize;
+        for k in 0..count as usize {
+            let r = SUBMESH_HEADER_LEN + SUBMESH_RECORD_LEN * k;
+            let name_len = s.u32(r + 16)? as usize;
+            let role_byte = s.bytes::<1>(r + 20)?[0];
+            let role = Role::from_u8(role_byte)
+                .ok_or_else(|| s.err(r + 20, K::BadRole { value: role_byte }))?;
+            s.zero(r + 21, 3)?;
+            let name_bytes = s.slice(name_at, name_len).map_err(|_| {
+                s.err(
+                    r + 16,
+                    K::Length {
+                        expected: name_at as u64 + name_len as u64,
+                        actual: s.b.len() as u64,
+                    },
+                )
+            })?;
+            let name = core::str::from_utf8(name_bytes)
+                .map_err(|e| {
+                    s.err(
+                        name_at + e.valid_up_to(),
+                        K::BadUtf8 {
+                            what: "sub-mesh name",
+                        },
+                    )
+                })?
+                .into();
+            name_at += name_len;
+            out.push(SubMesh {
+                name,
+                role,
+                first_vertex: s.u32(r)?,
+                vertex_count: s.u32(r + 4)?,
+                first_index: s.u32(r + 8)?,
+                index_count: s.u32(r + 12)?,
+            });
+        }
+        s.exact_len(name_at as u64)?;
+        Ok(out)
+    }
+
+    fn frame(&self) -> Result<HeadFrame, PackError> {
+        let s = self.required(Section::Frame)?;
+        s.exact_len(FRAME_LEN as u64)?;
+        Ok(HeadFrame {
+            rotation: [s.f32x3(0)?, s.f32x3(12)?, s.f32x3(24)?],
+            origin: s.f32x3(36)?,
+            mm_per_unit: s.f32(48)?,
+        })
+    }
+
+    fn rig(&self) -> Result<Rig, PackError> {
+        let s = self.required(Section::Rig)?;
+        if s.b.len() < RIG_HEADER_LEN {
+            return Err(s.err(
+                0,
+                K::Length {
+                    expected: RIG_HEADER_LEN as u64,
+                    actual: s.b.len() as u64,
+                },
+            ));
+        }
+        let count = s.u32(80)?;
+        s.zero(84, 12)?;
+        s.exact_len(RIG_HEADER_LEN as u64 + RIG_RECORD_LEN as u64 * count as u64)?;
+        let mut vertices = Vec::with_capacity(count as usize);
+        for k in 0..count as usize {
+            let r = RIG_HEADER_LEN + RIG_RECORD_LEN * k;
+            let side = s.i16(r + 12)?;
+            if side == i16::MIN {
+                return Err(s.err(
+                    r + 12,
+                    K::QuantOutOfRange {
+                        what: "rig side",
+                        value: side as i64,
+                    },
+                ));
+            }
+            s.zero(r + 14, 2)?;
+            vertices.push(RigVertex {
+                index: s.u32(r)?,
+                upper: quant::decode_unorm16(s.u16(r + 4)?),
+                lower: quant::decode_unorm16(s.u16(r + 6)?),
+                corner: quant::decode_unorm16(s.u16(r + 8)?),
+                jaw: quant::decode_unorm16(s.u16(r + 10)?),
+                side: quant::decode_snorm16(side),
+            });
+        }
+        Ok(Rig {
+            p1: s.f32x3(0)?,
+            p2: s.f32x3(12)?,
+            p3: s.f32x3(24)?,
+            p4: s.f32x3(36)?,
+            tmj: s.f32x3(48)?,
+            lip_pair: [s.u32(60)?, s.u32(64)?],
+            corners: [s.u32(68)?, s.u32(72)?],
+            mouth_width_mm: s.f32(76)?,
+            vertices,
+        })
+    }
+
+    fn meta(&self) -> Result<Metadata, PackError> {
+        let s = self.required(Section::Metadata)?;
+        let source_sha256: [u8; 32] = s.bytes(0)?;
+        let tool_len = s.u32(32)? as usize;
+        let count = s.u32(36)?;
+        let text = |at: usize, n: usize, what: &'static str| -> Result<String, PackError> {
+            let b = s.slice(at, n)?;
+            core::str::from_utf8(b)
+                .map(String::from)
+                .map_err(|e| s.err(at + e.valid_up_to(), K::BadUtf8 { what }))
+        };
+        let tool = text(META_HEADER_LEN, tool_len, "tool name")?;
+        let mut at = META_HEADER_LEN + tool_len;
+        // Each parameter takes at least 8 bytes: check before allocating.
+        let rest = (s.b.len() - at) as u64;
+        if count as u64 * 8 > rest {
+            return Err(s.err(
+                36,
+                K::Length {
+                    expected: at as u64 + count as u64 * 8,
+                    actual: s.b.len() as u64,
+                },
+            ));
+        }
+        let mut params: Vec<(String, String)> = Vec::with_capacity(count as usize);
+        for entry in 0..count as usize {
+            let start = at;
+            let kl = s.u32(at)? as usize;
+            let vl = s.u32(at + 4)? as usize;
+            let k = text(at + 8, kl, "parameter key")?;
+            let v = text(at + 8 + kl, vl, "parameter value")?;
+            at = at + 8 + kl + vl;
+            if params
+                .last()
+                .is_some_and(|(prev, _)| prev.as_str() >= k.as_str())
+            {
+                return Err(s.err(
+                    start,
+                    K::Invalid(Invalid::ParamsNotSorted { entry, key: k }),
+                ));
+            }
+            params.push((k, v));
+        }
+        s.exact_len(at as u64)?;
+        Ok(Metadata {
+            tool,
+            source_sha256,
+            params,
+        })
+    }
+
+    /// Where in the file a semantic rule broke.
+    fn locate(&self, e: &Invalid, width: usize) -> (Section, usize) {
+        use Invalid as I;
+        let at = |s: Section, rel: usize| (s, self.base(s).saturating_add(rel));
+        let sub = |k: usize, field: usize| {
+            at(
+                Section::SubMeshes,
+                SUBMESH_HEADER_LEN + SUBMESH_RECORD_LEN * k + field,
+            )
+        };
+        let rigv =
+            |k: usize, field: usize| at(Section::Rig, RIG_HEADER_LEN + RIG_RECORD_LEN * k + field);
+        match e {
+            I::PositionNotFinite { vertex } => at(Section::Positions, vertex * POSITION_STRIDE),
+            I::BadBounds { axis, .. } => at(Section::Mesh, 12 + 4 * axis),
+            I::NormalOutOfRange { vertex } | I::NormalNotUnit { vertex, .. } => {
+                at(Section::Normals, vertex * NORMAL_STRIDE)
+            }
+            I::UvNotFinite { vertex } => at(Section::Uvs, vertex * UV_STRIDE),
+            I::IndexCountNotTriangles { .. } => at(Section::Mesh, 4),
+            I::SubMeshNotContiguous { submesh, what, .. } => {
+                sub(*submesh, if *what == "vertex" { 0 } else { 8 })
+            }
+            I::SubMeshCoverage { .. } => at(Section::SubMeshes, 0),
+            I::SubMeshNotTriangles { submesh, .. } => sub(*submesh, 12),
+            I::IndexOutOfSubMesh { position, .. } => at(Section::Indices, position * width),
+            I::FrameNotFinite { what } => at(
+                Section::Frame,
+                match *what {
+                    "rotation" => 0,
+                    "origin" => 36,
+                    _ => 48,
+                },
+            ),
+            I::NotARotation { .. } => at(Section::Frame, 0),
+            I::BadScale { .. } => at(Section::Frame, 48),
+            I::RigNotFinite { what } => at(
+                Section::Rig,
+                validate::RIG_POINTS
+                    .iter()
+                    .position(|p| p == what)
+                    .map_or(76, |i| 12 * i),
+            ),
+            I::BadMouthWidth { .. } => at(Section::Rig, 76),
+            I::LandmarkOutOfRange { what, .. } => at(
+                Section::Rig,
+                match *what {
+                    "upper inner-lip" => 60,
+                    "lower inner-lip" => 64,
+                    "left corner" => 68,
+                    _ => 72,
+                },
+            ),
+            I::RigVertexOutOfRange { entry, .. } | I::RigNotIncreasing { entry, .. } => {
+                rigv(*entry, 0)
+            }
+            I::RigFactorOutOfRange { entry, factor, .. } => rigv(
+                *entry,
+                match *factor {
+                    "upper" => 4,
+                    "lower" => 6,
+                    "corner" => 8,
+                    "jaw" => 10,
+                    _ => 12,
+                },
+            ),
+            I::RigBothLips { entry, .. } => rigv(*entry, 4),
+            I::ParamsNotSorted { .. } => at(Section::Metadata, META_HEADER_LEN),
+            // Not produced by decoded data (counts come from 32-bit fields, lengths match).
+            I::TooMany { .. } | I::VertexArrayLength { .. } => at(Section::Mesh, 0),
+        }
+    }
+}
+
+/// Reads and validates a head pack (every rule of SPEC.md "Reading" and "Validation").
+///
+/// Never panics and never reads out of bounds, whatever `bytes` holds; any problem is a
+/// [`PackError`] naming the section and absolute byte offset. Unknown sections are skipped unless
+/// marked critical. Quantized values come back decoded (see SPEC.md "Quantization").
+///
+/// Cost: O(file length); allocates the decoded pack (at most about 3 × `bytes.len()`).
+pub fn read(bytes: &[u8]) -> Result<HeadPack, PackError> {
+    PackView::open(bytes)?.decode()
+}

@@ -1,0 +1,401 @@
+//! Shared helpers of the `pack_*` integration tests: valid packs built in code, the real
+//! MediaPipe face mesh as a pack, a deterministic PRNG and a "re-seal" that recomputes checksums
+//! after a deliberate edit (so hostile content reaches the validators behind the checksums).
+#![allow(dead_code)]
+
+use visema_formats::pack::{
+    HeadFrame, HeadPack, Mesh, Metadata, Rig, RigVertex, Role, SubMesh, crc32c,
+};
+
+/// The glTF-style frame: +Y up, facing +Z, metres (rows of the ARCHITECTURE.md example).
+pub const GLTF_ROTATION: [[f32; 3]; 3] = [[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]];
+
+/// SplitMix64: small, deterministic, good enough to pick mutations.
+pub struct Rng(pub u64);
+
+impl Rng {
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in 0..n (n > 0).
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n as u64) as usize
+    }
+    /// Uniform in [0, 1).
+    pub fn unit(&mut self) -> f32 {
+        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+fn normalize(v: [f32; 3]) -> [f32; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if l > 1e-12 {
+        [v[0] / l, v[1] / l, v[2] / l]
+    } else {
+        [0.0, 0.0, 1.0]
+    }
+}
+
+/// A small valid pack: a skin patch (part of a sphere of radius 0.1 m in a glTF-like mesh frame,
+/// `cols × rows` vertices) and a lower-teeth box, a rig on the patch, UVs if `uvs`, an optional
+/// language table. `seed` perturbs the geometry and factors so packs differ.
+pub fn sample_pack(cols: usize, rows: usize, uvs: bool, seed: u64) -> HeadPack {
+    let mut rng = Rng(seed);
+    let mut positions = Vec::new();
+    let mut normals = Vec::new();
+    let mut tex = Vec::new();
+    let r = 0.1f32;
+    for j in 0..rows {
+        for i in 0..cols {
+            let u = i as f32 / (cols - 1) as f32;
+            let v = j as f32 / (rows - 1) as f32;
+            // Longitude -60..60 degrees around +Z, latitude -45..45 degrees.
+            let lon = (u - 0.5) * 2.0944 + 0.002 * (rng.unit() - 0.5);
+            let lat = (v - 0.5) * 1.5708 + 0.002 * (rng.unit() - 0.5);
+            let n = [lon.sin() * lat.cos(), lat.sin(), lon.cos() * lat.cos()];
+            positions.push([r * n[0], 1.6 + r * n[1], r * n[2]]);
+            normals.push(normalize(n));
+            tex.push([u, 1.0 - v]);
+        }
+    }
+    let mut indices = Vec::new();
+    for j in 0..rows - 1 {
+        for i in 0..cols - 1 {
+            let a = (j * cols + i) as u32;
+            let b = a + 1;
+            let c = a + cols as u32;
+            let d = c + 1;
+            indices.extend_from_slice(&[a, b, d, a, d, c]);
+        }
+    }
+    let skin_vertices = positions.len() as u32;
+    let skin_indices = indices.len() as u32;
+    // Lower teeth: a small box behind the lips.
+    let base = positions.len() as u32;
+    for k in 0..8u32 {
+        let x = if k & 1 == 0 { -0.02 } else { 0.02 };
+        let y = if k & 2 == 0 { 1.575 } else { 1.585 };
+        let z = if k & 4 == 0 { 0.07 } else { 0.085 };
+        positions.push([x, y, z]);
+        normals.push(normalize([x, y - 1.58, z - 0.0775]));
+        tex.push([0.5, 0.5]);
+    }
+    let faces = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    for f in faces {
+        indices.extend_from_slice(&[base + f[0], base + f[1], base + f[2]]);
+        indices.extend_from_slice(&[base + f[0], base + f[2], base + f[3]]);
+    }
+    let submeshes = vec![
+        SubMesh {
+            name: "face skin".into(),
+            role: Role::Skin,
+            first_vertex: 0,
+            vertex_count: skin_vertices,
+            first_index: 0,
+            index_count: skin_indices,
+        },
+        SubMesh {
+            name: "dents inférieures".into(),
+            role: Role::LowerTeeth,
+            first_vertex: base,
+            vertex_count: 8,
+            first_index: skin_indices,
+            index_count: indices.len() as u32 - skin_indices,
+        },
+    ];
+    let mouth = [0.0f32, 1.58, 0.1];
+    let frame = HeadFrame {
+        rotation: GLTF_ROTATION,
+        origin: mouth,
+        mm_per_unit: 1000.0,
+    };
+    // Rig: every patch vertex within 40 mm of the mouth centre, plus all teeth (rigid with jaw).
+    let mut vertices = Vec::new();
+    for (k, p) in positions.iter().enumerate() {
+        let h = frame.to_head(*p);
+        let dist = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        let teeth = k as u32 >= base;
+        if !teeth && dist > 40.0 {
+            continue;
+        }
+        let fall = (1.0 - dist / 40.0).clamp(0.0, 1.0);
+        let upper_side = h[2] >= 0.0;
+        let jitter = 0.01 * rng.unit();
+        vertices.push(RigVertex {
+            index: k as u32,
+            upper: if teeth || !upper_side {
+                0.0
+            } else {
+                (fall - jitter).max(0.0)
+            },
+            lower: if teeth || upper_side {
+                0.0
+            } else {
+                (fall - jitter).max(0.0)
+            },
+            corner: (h[0].abs() / 30.0).clamp(0.0, 1.0),
+            side: (h[0] / 25.0).clamp(-1.0, 1.0),
+            jaw: if teeth {
+                1.0
+            } else if upper_side {
+                0.0
+            } else {
+                (-h[2] / 10.0).clamp(0.0, 1.0)
+            },
+        });
+    }
+    let nearest = |target: [f32; 3]| -> u32 {
+        let mut best = (f32::INFINITY, 0u32);
+        for (k, p) in positions[..base as usize].iter().enumerate() {
+            let h = frame.to_head(*p);
+            let d = (h[0] - target[0]).powi(2)
+                + (h[1] - target[1]).powi(2)
+                + (h[2] - target[2]).powi(2);
+            if d < best.0 {
+                best = (d, k as u32);
+            }
+        }
+        best.1
+    };
+    let rig = Rig {
+        p1: [0.0, 2.0, 6.0],
+        p2: [24.0, -5.0, 0.0],
+        p3: [0.0, 1.5, -7.0],
+        p4: [0.0, -8.0, -45.0],
+        tmj: [0.0, -80.0, 20.0],
+        lip_pair: [nearest([0.0, 0.0, 2.0]), nearest([0.0, 0.0, -2.0])],
+        corners: [nearest([-24.0, 0.0, 0.0]), nearest([24.0, 0.0, 0.0])],
+        mouth_width_mm: 48.0,
+        vertices,
+    };
+    let meta = Metadata {
+        tool: "visema-bake 0.1.0 (test)".into(),
+        source_sha256: core::array::from_fn(|i| (i as u8).wrapping_mul(37) ^ seed as u8),
+        params: vec![
+            ("jaw.band_mm".into(), "8".into()),
+            ("lips.inner_mm".into(), "6.5".into()),
+            ("lips.outer_mm".into(), "22".into()),
+        ],
+    };
+    HeadPack {
+        mesh: Mesh {
+            positions,
+            normals,
+            uvs: uvs.then_some(tex),
+            indices,
+            submeshes,
+        },
+        frame,
+        rig,
+        language: (seed % 2 == 0).then(|| (0..37u8).map(|b| b.wrapping_mul(11)).collect()),
+        meta,
+    }
+}
+
+/// The MediaPipe canonical face (the corpus's real mesh, centimetres, +Y up, facing +Z) as a
+/// pack: vertices unwelded per (position, uv) pair, area-weighted normals, a rig around the mouth
+/// (MediaPipe landmarks 13/14 inner lips, 61/291 corners).
+pub fn mediapipe_pack() -> HeadPack {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../shared/corpus/meshes/mediapipe-canonical-face/canonical_face_model.obj"
+    );
+    // The corpus lives next to the repository (`../shared`), as for the other corpus tests.
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("corpus mesh {path} (../shared next to the repository): {e}"));
+    let (mut v, mut vt, mut f) = (Vec::new(), Vec::new(), Vec::new());
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => v.push(core::array::from_fn::<f32, 3, _>(|_| {
+                it.next().unwrap().parse().unwrap()
+            })),
+            Some("vt") => vt.push(core::array::from_fn::<f32, 2, _>(|_| {
+                it.next().unwrap().parse().unwrap()
+            })),
+            Some("f") => {
+                let c: Vec<(usize, usize)> = it
+                    .map(|t| {
+                        let mut p = t.split('/');
+                        let a: usize = p.next().unwrap().parse().unwrap();
+                        let b: usize = p.next().unwrap().parse().unwrap();
+                        (a - 1, b - 1)
+                    })
+                    .collect();
+                for k in 1..c.len() - 1 {
+                    f.push([c[0], c[k], c[k + 1]]);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut map = std::collections::BTreeMap::new();
+    let mut first_of = vec![u32::MAX; v.len()];
+    let (mut positions, mut uvs, mut indices) = (Vec::new(), Vec::new(), Vec::new());
+    for tri in &f {
+        for &(pi, ti) in tri {
+            let id = *map.entry((pi, ti)).or_insert_with(|| {
+                positions.push(v[pi]);
+                uvs.push(vt[ti]);
+                (positions.len() - 1) as u32
+            });
+            if first_of[pi] == u32::MAX {
+                first_of[pi] = id;
+            }
+            indices.push(id);
+        }
+    }
+    let mut acc = vec![[0.0f32; 3]; positions.len()];
+    for t in indices.chunks(3) {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| positions[i as usize]);
+        let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let n = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        for &i in t {
+            for a in 0..3 {
+                acc[i as usize][a] += n[a];
+            }
+        }
+    }
+    let normals: Vec<[f32; 3]> = acc.into_iter().map(normalize).collect();
+    let mid = |a: usize, b: usize| core::array::from_fn::<f32, 3, _>(|k| 0.5 * (v[a][k] + v[b][k]));
+    let frame = HeadFrame {
+        rotation: GLTF_ROTATION,
+        origin: mid(13, 14),
+        mm_per_unit: 10.0,
+    };
+    let head = |i: usize| frame.to_head(v[i]);
+    let (c1, c2) = (first_of[61], first_of[291]);
+    let corners = if head(61)[0] < head(291)[0] {
+        [c1, c2]
+    } else {
+        [c2, c1]
+    };
+    let mut vertices = Vec::new();
+    for (k, p) in positions.iter().enumerate() {
+        let h = frame.to_head(*p);
+        let d = (h[0] * h[0] + h[1] * h[1] + h[2] * h[2]).sqrt();
+        if d > 35.0 {
+            continue;
+        }
+        let fall = 1.0 - d / 35.0;
+        let up = h[2] > 0.0;
+        vertices.push(RigVertex {
+            index: k as u32,
+            upper: if up { fall } else { 0.0 },
+            lower: if up { 0.0 } else { fall },
+            corner: (h[0].abs() / 25.0).min(1.0),
+            side: (h[0] / 25.0).clamp(-1.0, 1.0),
+            jaw: if up { 0.0 } else { (-h[2] / 8.0).min(1.0) },
+        });
+    }
+    let n = positions.len() as u32;
+    HeadPack {
+        mesh: Mesh {
+            positions,
+            normals,
+            uvs: Some(uvs),
+            indices,
+            submeshes: vec![SubMesh {
+                name: "canonical_face_model".into(),
+                role: Role::Skin,
+                first_vertex: 0,
+                vertex_count: n,
+                first_index: 0,
+                index_count: (f.len() * 3) as u32,
+            }],
+        },
+        frame,
+        rig: Rig {
+            p1: head(0),
+            p2: if head(61)[0] > head(291)[0] {
+                head(61)
+            } else {
+                head(291)
+            },
+            p3: head(17),
+            p4: head(152),
+            tmj: [0.0, -75.0, 25.0],
+            lip_pair: [first_of[13], first_of[14]],
+            corners,
+            mouth_width_mm: (head(291)[0] - head(61)[0]).abs(),
+            vertices,
+        },
+        language: None,
+        meta: Metadata {
+            tool: "pack tests".into(),
+            source_sha256: [0xAB; 32],
+            params: vec![],
+        },
+    }
+}
+
+fn u32_at(b: &[u8], at: usize) -> Option<u32> {
+    Some(u32::from_le_bytes(b.get(at..at + 4)?.try_into().ok()?))
+}
+fn u64_at(b: &[u8], at: usize) -> Option<u64> {
+    Some(u64::from_le_bytes(b.get(at..at + 8)?.try_into().ok()?))
+}
+
+/// Recomputes every checksum the (possibly edited) section table points at, then the table's
+/// own checksum. Entries pointing outside the file are left alone.
+pub fn reseal(b: &mut [u8]) {
+    let Some(count) = u32_at(b, 24) else { return };
+    let table_end = 32usize.saturating_add(32usize.saturating_mul(count as usize));
+    if table_end > b.len() {
+        return;
+    }
+    for i in 0..count as usize {
+        let e = 32 + 32 * i;
+        let (Some(off), Some(len)) = (u64_at(b, e + 8), u64_at(b, e + 16)) else {
+            continue;
+        };
+        let Some(end) = off.checked_add(len) else {
+            continue;
+        };
+        if end <= b.len() as u64 {
+            let crc = crc32c(&b[off as usize..end as usize]);
+            b[e + 24..e + 28].copy_from_slice(&crc.to_le_bytes());
+        }
+    }
+    let mut data = b[..28].to_vec();
+    data.extend_from_slice(&b[32..table_end]);
+    let crc = crc32c(&data);
+    b[28..32].copy_from_slice(&crc.to_le_bytes());
+}
+
+/// The table entry `(entry offset, section offset, section length)` of kind `kind`.
+pub fn entry(b: &[u8], kind: &[u8; 4]) -> (usize, usize, usize) {
+    let count = u32_at(b, 24).unwrap() as usize;
+    for i in 0..count {
+        let e = 32 + 32 * i;
+        if &b[e..e + 4] == kind {
+            return (
+                e,
+                u64_at(b, e + 8).unwrap() as usize,
+                u64_at(b, e + 16).unwrap() as usize,
+            );
+        }
+    }
+    panic!("no section {kind:?}");
+}
+
+/// Overwrites 4 bytes at `at` with `v` (little-endian).
+pub fn put_u32(b: &mut [u8], at: usize, v: u32) {
+    b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+}
