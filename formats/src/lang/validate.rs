@@ -1,0 +1,328 @@
+//! The rules every language table obeys (SPEC.md "Language table", validation), whatever its
+//! source.
+
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use super::{ClassKind, Item, LangError, LanguageTable, PAUSE, REST, Slot};
+
+/// Largest target displacement accepted, mm: no fiducial of a speaking face moves further.
+pub const MAX_TARGET_MM: f32 = 40.0;
+/// Longest name (class, viseme, phone, language) in bytes.
+pub const MAX_NAME_BYTES: usize = 32;
+/// Longest description in bytes.
+pub const MAX_DESCRIPTION_BYTES: usize = 512;
+/// Most classes, visemes, or phones per class in a table.
+pub const MAX_ITEMS: usize = 1024;
+
+fn invalid(item: Item, message: String) -> LangError {
+    LangError::Invalid {
+        item,
+        line: 0,
+        column: 0,
+        message,
+    }
+}
+
+fn check_range(item: Item, what: &str, v: f32, lo: f32, hi: f32) -> Result<(), LangError> {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err(invalid(
+            item,
+            format!("{what} = {v} is not in [{lo}, {hi}]"),
+        ))
+    }
+}
+
+fn check_name(item: Item, what: &str, s: &str) -> Result<(), LangError> {
+    if s.is_empty() || s.len() > MAX_NAME_BYTES {
+        return Err(invalid(
+            item,
+            format!("{what} {s:?} must have 1 to {MAX_NAME_BYTES} bytes"),
+        ));
+    }
+    if s.chars()
+        .any(|c| c.is_whitespace() || c == '|' || c.is_control())
+    {
+        return Err(invalid(
+            item,
+            format!("{what} {s:?} contains whitespace, '|' or a control character"),
+        ));
+    }
+    Ok(())
+}
+
+impl LanguageTable {
+    /// Checks every rule of SPEC.md: names unique and well-formed, every index in range, every
+    /// number finite and plausible (targets within ±40 mm, instants in [0, 1) increasing, ...),
+    /// every phone in one class only. Cost: O(phones² + rules); no panic on any value.
+    pub fn validate(&self) -> Result<(), LangError> {
+        check_name(Item::Header("name"), "language name", &self.name)?;
+        if self.description.len() > MAX_DESCRIPTION_BYTES {
+            return Err(invalid(
+                Item::Header("description"),
+                format!("longer than {MAX_DESCRIPTION_BYTES} bytes"),
+            ));
+        }
+        check_range(
+            Item::Header("reference_mouth_width_mm"),
+            "reference_mouth_width_mm",
+            self.reference_mouth_width_mm,
+            20.0,
+            120.0,
+        )?;
+        check_range(
+            Item::Header("diphthong_split"),
+            "diphthong_split",
+            self.diphthong_split,
+            0.2,
+            0.8,
+        )?;
+        check_range(
+            Item::Header("min_pause_s"),
+            "min_pause_s",
+            self.min_pause_s,
+            0.0,
+            1.0,
+        )?;
+        check_range(
+            Item::Header("rest_ease_s"),
+            "rest_ease_s",
+            self.rest_ease_s,
+            0.01,
+            1.0,
+        )?;
+        if !(1..=8).contains(&self.max_cluster) {
+            return Err(invalid(
+                Item::Header("max_cluster"),
+                format!("max_cluster = {} is not in 1..=8", self.max_cluster),
+            ));
+        }
+        let nc = self.classes.len();
+        let nv = self.visemes.len();
+        if nc == 0 || nc > MAX_ITEMS {
+            return Err(invalid(
+                Item::Header("class"),
+                format!("{nc} classes (1..={MAX_ITEMS} allowed)"),
+            ));
+        }
+        if nv == 0 || nv > MAX_ITEMS {
+            return Err(invalid(
+                Item::Header("viseme"),
+                format!("{nv} visemes (1..={MAX_ITEMS} allowed)"),
+            ));
+        }
+
+        for (i, v) in self.visemes.iter().enumerate() {
+            let item = Item::Viseme(i);
+            check_name(item, "viseme name", &v.name)?;
+            if v.name == REST {
+                return Err(invalid(
+                    item,
+                    format!("the viseme name {REST:?} is reserved for silence"),
+                ));
+            }
+            if self.visemes[..i].iter().any(|w| w.name == v.name) {
+                return Err(invalid(
+                    item,
+                    format!("viseme {:?} is defined twice", v.name),
+                ));
+            }
+            if v.at.is_empty() || v.at.len() > 2 {
+                return Err(invalid(
+                    item,
+                    format!("viseme {:?}: `at` needs 1 or 2 instants", v.name),
+                ));
+            }
+            for &a in &v.at {
+                if !(a.is_finite() && (0.0..1.0).contains(&a)) {
+                    return Err(invalid(
+                        item,
+                        format!("viseme {:?}: instant {a} is not in [0, 1)", v.name),
+                    ));
+                }
+            }
+            if v.at.len() == 2 && v.at[0] >= v.at[1] {
+                return Err(invalid(
+                    item,
+                    format!("viseme {:?}: instants must increase", v.name),
+                ));
+            }
+            for (k, t) in v.targets.iter().enumerate() {
+                for &c in t {
+                    if !(c.is_finite() && c.abs() <= MAX_TARGET_MM) {
+                        return Err(invalid(
+                            item,
+                            format!(
+                                "viseme {:?}: P{} component {c} mm is not within ±{MAX_TARGET_MM} mm",
+                                v.name,
+                                k + 1
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+
+        let mut phones: Vec<(&str, usize)> = Vec::new();
+        for (i, c) in self.classes.iter().enumerate() {
+            let item = Item::Class(i);
+            check_name(item, "class name", &c.name)?;
+            if c.name == "*" || c.name == PAUSE {
+                return Err(invalid(
+                    item,
+                    format!("class name {:?} is reserved in patterns", c.name),
+                ));
+            }
+            if self.classes[..i].iter().any(|d| d.name == c.name) {
+                return Err(invalid(
+                    item,
+                    format!("class {:?} is defined twice", c.name),
+                ));
+            }
+            let acts = self.classes.get(c.acts_as as usize).ok_or_else(|| {
+                invalid(
+                    item,
+                    format!(
+                        "class {:?}: acts_as index {} out of range",
+                        c.name, c.acts_as
+                    ),
+                )
+            })?;
+            if acts.acts_as != c.acts_as {
+                return Err(invalid(
+                    item,
+                    format!(
+                        "class {:?} acts as {:?}, which itself acts as another class",
+                        c.name, acts.name
+                    ),
+                ));
+            }
+            if c.phones.is_empty() || c.phones.len() > MAX_ITEMS {
+                return Err(invalid(
+                    item,
+                    format!("class {:?} needs 1..={MAX_ITEMS} phones", c.name),
+                ));
+            }
+            for p in &c.phones {
+                check_name(item, "phone", p)?;
+                if p == PAUSE {
+                    return Err(invalid(
+                        item,
+                        format!("class {:?}: {PAUSE:?} is the pause, not a phone", c.name),
+                    ));
+                }
+                phones.push((p.as_str(), i));
+            }
+            if c.default as usize >= nv {
+                return Err(invalid(
+                    item,
+                    format!(
+                        "class {:?}: default viseme index {} out of range",
+                        c.name, c.default
+                    ),
+                ));
+            }
+            if c.rules.len() > MAX_ITEMS {
+                return Err(invalid(item, format!("class {:?}: too many rules", c.name)));
+            }
+            for r in &c.rules {
+                if r.viseme as usize >= nv {
+                    return Err(invalid(
+                        item,
+                        format!(
+                            "class {:?}: rule viseme index {} out of range",
+                            c.name, r.viseme
+                        ),
+                    ));
+                }
+                if r.when.is_empty() || r.when.len() > MAX_ITEMS {
+                    return Err(invalid(
+                        item,
+                        format!("class {:?}: a rule needs 1..={MAX_ITEMS} contexts", c.name),
+                    ));
+                }
+                for ctx in &r.when {
+                    for slot in [&ctx.prev, &ctx.next] {
+                        if let Slot::Classes(set) = slot {
+                            if set.is_empty() || set.len() > MAX_ITEMS {
+                                return Err(invalid(
+                                    item,
+                                    format!(
+                                        "class {:?}: empty or huge class set in a pattern",
+                                        c.name
+                                    ),
+                                ));
+                            }
+                            if let Some(bad) = set.iter().find(|&&s| s as usize >= nc) {
+                                return Err(invalid(
+                                    item,
+                                    format!(
+                                        "class {:?}: pattern class index {bad} out of range",
+                                        c.name
+                                    ),
+                                ));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        phones.sort_unstable();
+        if let Some(w) = phones.windows(2).find(|w| w[0].0 == w[1].0) {
+            let (a, b) = (w[0].1.min(w[1].1), w[0].1.max(w[1].1));
+            return Err(invalid(
+                Item::Class(b),
+                format!(
+                    "phone {:?} is in class {:?} and in class {:?}",
+                    w[0].0, self.classes[a].name, self.classes[b].name
+                ),
+            ));
+        }
+
+        for &(s, r) in &self.pairs {
+            for k in [s, r] {
+                match self.classes.get(k as usize) {
+                    Some(c) if c.kind == ClassKind::Vowel => {}
+                    _ => {
+                        return Err(invalid(
+                            Item::Header("context"),
+                            format!("pair class index {k} is not a vowel class"),
+                        ));
+                    }
+                }
+            }
+            if s == r {
+                return Err(invalid(
+                    Item::Header("context"),
+                    "a pair needs two different classes".into(),
+                ));
+            }
+        }
+        for (i, a) in self.pairs.iter().enumerate() {
+            if self.pairs[..i]
+                .iter()
+                .any(|b| b.0 == a.0 || b.1 == a.1 || b.0 == a.1 || b.1 == a.0)
+            {
+                return Err(invalid(
+                    Item::Header("context"),
+                    "a class appears in two pairs".into(),
+                ));
+            }
+        }
+        if let Some(n) = self.neutral {
+            match self.classes.get(n as usize) {
+                Some(c) if c.kind == ClassKind::Vowel => {}
+                _ => {
+                    return Err(invalid(
+                        Item::Header("context"),
+                        format!("neutral class index {n} is not a vowel class"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
