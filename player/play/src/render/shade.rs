@@ -1,0 +1,270 @@
+//! Materials and lighting: per-vertex albedo from the sub-mesh role (skin with tinted lips, teeth,
+//! tongue, eyes with iris and pupil, a dark mouth cavity), a key, a fill and a rim light placed
+//! relative to the camera, and the linear → sRGB conversion.
+
+use glam::Vec3;
+use visema_formats::pack::{HeadFrame, Mesh, Rig, Role};
+
+use super::camera::Camera;
+
+/// Surface kind, which sets the specular response and the diffuse wrap.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Surface {
+    /// Facial skin: soft wrapped diffuse, weak broad highlight.
+    Skin,
+    /// Teeth: harder, brighter highlight.
+    Teeth,
+    /// Wet surfaces (tongue, eyes): sharp highlight.
+    Wet,
+    /// Inside of the mouth: almost no light reaches it.
+    Cavity,
+    /// Anything else: plain diffuse.
+    Matte,
+}
+
+/// Per-vertex material: linear albedo and surface kind.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// Linear RGB albedo in [0, 1].
+    pub albedo: Vec3,
+    /// How the surface reflects light.
+    pub surface: Surface,
+}
+
+fn srgb8(r: u8, g: u8, b: u8) -> Vec3 {
+    fn lin(c: u8) -> f32 {
+        let c = c as f32 / 255.0;
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    }
+    Vec3::new(lin(r), lin(g), lin(b))
+}
+
+fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Whether a sub-mesh name says it is the inside of the mouth.
+fn is_cavity_name(name: &str) -> bool {
+    let n = name.to_ascii_lowercase();
+    ["cavity", "mouth", "throat", "oral", "inner"]
+        .iter()
+        .any(|k| n.contains(k))
+}
+
+/// Assigns a material to every vertex, from its sub-mesh's role and name and, for the skin, the
+/// rest position relative to the lips (the lips get a red tint). Cost: two passes over the
+/// vertices. Vertices outside every sub-mesh get the skin material.
+pub fn vertex_materials(mesh: &Mesh, frame: &HeadFrame, rig: &Rig) -> Vec<Material> {
+    let skin = srgb8(222, 170, 146);
+    let lip = srgb8(186, 100, 98);
+    let n = mesh.positions.len();
+    let mut out = vec![
+        Material {
+            albedo: skin,
+            surface: Surface::Skin,
+        };
+        n
+    ];
+    let mw = if rig.mouth_width_mm > 1e-3 {
+        rig.mouth_width_mm
+    } else {
+        50.0
+    };
+    let up_h = if rig.p1[2] > 1e-3 {
+        rig.p1[2] * 1.45
+    } else {
+        0.17 * mw
+    };
+    let lo_h = if rig.p3[2] < -1e-3 {
+        -rig.p3[2] * 1.35
+    } else {
+        0.2 * mw
+    };
+    let half_w = 0.5 * mw * 1.02;
+    let front_y = rig.p2[1] - 0.25 * mw;
+    for sm in &mesh.submeshes {
+        let first = sm.first_vertex as usize;
+        let end = first.saturating_add(sm.vertex_count as usize).min(n);
+        if first >= end {
+            continue;
+        }
+        let cavity = is_cavity_name(&sm.name);
+        match sm.role {
+            Role::Skin | Role::Other if cavity => {
+                for m in &mut out[first..end] {
+                    *m = Material {
+                        albedo: srgb8(92, 30, 34),
+                        surface: Surface::Cavity,
+                    };
+                }
+            }
+            Role::Skin => {
+                for (i, m) in out[first..end].iter_mut().enumerate() {
+                    let h = frame.to_head(mesh.positions[first + i]);
+                    let b = if h[2] >= 0.0 { up_h } else { lo_h };
+                    let e = ((h[0] / half_w).powi(2) + (h[2] / b).powi(2)).sqrt();
+                    let t = (1.0 - smoothstep(0.8, 1.05, e))
+                        * smoothstep(front_y - 0.1 * mw, front_y, h[1]);
+                    m.albedo = skin.lerp(lip, t);
+                }
+            }
+            Role::UpperTeeth | Role::LowerTeeth => {
+                let gum = sm.name.to_ascii_lowercase().contains("gum");
+                let albedo = if gum {
+                    srgb8(196, 104, 110)
+                } else {
+                    srgb8(232, 226, 206)
+                };
+                for m in &mut out[first..end] {
+                    *m = Material {
+                        albedo,
+                        surface: if gum { Surface::Wet } else { Surface::Teeth },
+                    };
+                }
+            }
+            Role::Tongue => {
+                for m in &mut out[first..end] {
+                    *m = Material {
+                        albedo: srgb8(180, 82, 88),
+                        surface: Surface::Wet,
+                    };
+                }
+            }
+            Role::Eyes => eye_materials(&mesh.positions[first..end], frame, &mut out[first..end]),
+            Role::Other => {
+                for m in &mut out[first..end] {
+                    *m = Material {
+                        albedo: srgb8(150, 150, 156),
+                        surface: Surface::Matte,
+                    };
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Eyes: white sclera, a brown iris and a black pupil around the forward (head +y) direction of
+/// each eyeball (the eyes of a sub-mesh are split at the midline x = 0).
+fn eye_materials(positions: &[[f32; 3]], frame: &HeadFrame, out: &mut [Material]) {
+    let head: Vec<Vec3> = positions
+        .iter()
+        .map(|p| Vec3::from_array(frame.to_head(*p)))
+        .collect();
+    for side in [false, true] {
+        let pick = |v: &Vec3| (v.x >= 0.0) == side;
+        let (sum, count) = head
+            .iter()
+            .filter(|v| pick(v))
+            .fold((Vec3::ZERO, 0u32), |(s, c), v| (s + *v, c + 1));
+        if count == 0 {
+            continue;
+        }
+        let centre = sum / count as f32;
+        for (v, m) in head.iter().zip(out.iter_mut()) {
+            if !pick(v) {
+                continue;
+            }
+            let d = (*v - centre).normalize_or_zero();
+            let iris = smoothstep(0.84, 0.87, d.y);
+            let pupil = smoothstep(0.965, 0.975, d.y);
+            let white = srgb8(236, 232, 224);
+            let brown = srgb8(92, 62, 40);
+            let black = srgb8(12, 10, 10);
+            *m = Material {
+                albedo: white.lerp(brown, iris).lerp(black, pupil),
+                surface: Surface::Wet,
+            };
+        }
+    }
+}
+
+/// The three lights, as unit directions towards each light (head frame) with intensities.
+#[derive(Clone, Copy, Debug)]
+pub struct Lights {
+    key: Vec3,
+    fill: Vec3,
+    rim: Vec3,
+}
+
+impl Lights {
+    /// Key light from the camera's upper left, fill from the lower right, rim from behind.
+    pub fn around(cam: &Camera) -> Lights {
+        let back = -cam.forward;
+        Lights {
+            key: (-0.55 * cam.right + 0.65 * cam.up + 0.75 * back).normalize(),
+            fill: (0.8 * cam.right - 0.15 * cam.up + 0.6 * back).normalize(),
+            rim: (0.3 * cam.right + 0.6 * cam.up - 0.75 * back).normalize(),
+        }
+    }
+}
+
+/// Linear radiance of a surface point with (not necessarily unit) normal `n`, seen from
+/// direction `v` (unit, towards the eye). Two-sided: a normal facing away is flipped.
+pub fn shade(m: &Material, n: Vec3, v: Vec3, lights: &Lights) -> Vec3 {
+    let mut n = n.normalize_or(v);
+    let mut nv = n.dot(v);
+    if nv < 0.0 {
+        n = -n;
+        nv = -nv;
+    }
+    let (wrap, spec, shininess, ambient) = match m.surface {
+        Surface::Skin => (0.35, 0.10, 24.0, 0.16),
+        Surface::Teeth => (0.15, 0.25, 48.0, 0.16),
+        Surface::Wet => (0.1, 0.45, 90.0, 0.14),
+        Surface::Cavity => (0.0, 0.02, 8.0, 0.05),
+        Surface::Matte => (0.1, 0.03, 8.0, 0.16),
+    };
+    let diffuse = |l: Vec3| ((n.dot(l) + wrap) / (1.0 + wrap)).max(0.0);
+    let key_d = diffuse(lights.key);
+    let light = ambient + 0.95 * key_d + 0.30 * diffuse(lights.fill);
+    let mut c = m.albedo * light;
+    if n.dot(lights.key) > 0.0 {
+        let h = (lights.key + v).normalize_or_zero();
+        c += Vec3::splat(spec * n.dot(h).max(0.0).powf(shininess));
+    }
+    let rim = (1.0 - nv).powi(4) * diffuse(lights.rim) * 0.35;
+    c += m.albedo * rim;
+    // Soft shoulder instead of a hard clip at 1.
+    c / (Vec3::ONE + 0.12 * c) * 1.12
+}
+
+/// Linear [0, 1] → sRGB 8-bit, through a 4096-entry table.
+#[derive(Clone, Debug)]
+pub struct SrgbTable(Vec<u8>);
+
+impl SrgbTable {
+    /// Builds the table.
+    pub fn new() -> SrgbTable {
+        SrgbTable(
+            (0..4096)
+                .map(|i| {
+                    let c = i as f32 / 4095.0;
+                    let s = if c <= 0.003_130_8 {
+                        12.92 * c
+                    } else {
+                        1.055 * c.powf(1.0 / 2.4) - 0.055
+                    };
+                    (s * 255.0 + 0.5).clamp(0.0, 255.0) as u8
+                })
+                .collect(),
+        )
+    }
+
+    /// Encodes one linear channel value (clamped to [0, 1]; NaN gives 0).
+    pub fn encode(&self, c: f32) -> u8 {
+        let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+        self.0[(c * 4095.0 + 0.5) as usize]
+    }
+}
+
+impl Default for SrgbTable {
+    fn default() -> Self {
+        SrgbTable::new()
+    }
+}
