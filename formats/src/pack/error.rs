@@ -164,6 +164,12 @@ pub enum Invalid {
     /// The bounding box is not finite or has min > max.
     #[error("bounding box axis {axis} is invalid (min {min}, max {max})")]
     BadBounds { axis: usize, min: f32, max: f32 },
+    /// An axis is too narrow for its distance from the origin: 16-bit steps would be finer than
+    /// binary32 can hold there, so the stored codes would not survive a read and re-write.
+    #[error(
+        "bounding box axis {axis} spans only {min}..{max}: its 16-bit step is finer than f32 precision there (the extent must be 0 or at least about 1/64 of the largest |coordinate|; move the mesh nearer its origin)"
+    )]
+    IllConditionedAxis { axis: usize, min: f32, max: f32 },
     /// A normal is NaN, infinite, or has a component outside [-1, 1].
     #[error("normal of vertex {vertex} has a component that is not finite or outside [-1, 1]")]
     NormalOutOfRange { vertex: usize },
@@ -336,6 +342,10 @@ pub enum PackErrorKind {
         "index width {width} bytes is invalid for {vertices} vertices (2 when <= 65536, else 4)"
     )]
     IndexWidth { width: u8, vertices: u32 },
+    /// The stored bounding box is not the positions' bounding box: on the axis, no vertex has
+    /// code 0 (`at_max` false) or 65535 (`at_max` true).
+    #[error("bounding box is not tight: no vertex has the {} of axis {axis}", if *at_max { "maximum" } else { "minimum" })]
+    LooseBounds { axis: usize, at_max: bool },
     /// A quantized value is outside its allowed range.
     #[error("{what} value {value} is outside the quantized range")]
     QuantOutOfRange { what: &'static str, value: i64 },

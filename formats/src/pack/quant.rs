@@ -59,6 +59,34 @@ pub fn decode_snorm16(q: i16) -> f32 {
     q as f32 / 32767.0
 }
 
+/// The spacing of binary32 numbers at `v`: `2^(E - 150)` for a biased exponent field `E >= 1`,
+/// `2^-149` for zero and subnormals (exact, as binary64). Infinite or NaN `v` gives infinity.
+pub fn f32_spacing(v: f32) -> f64 {
+    let e = (v.to_bits() >> 23) & 0xFF;
+    match e {
+        0 => f64::from_bits((1023u64 - 149) << 52),
+        0xFF => f64::INFINITY,
+        _ => f64::from_bits(((e as u64) + 1023 - 150) << 52),
+    }
+}
+
+/// Whether an axis `[min, max]` (finite, `min <= max`) can be quantized so that decoding and
+/// re-encoding is the identity: `max == min`, or the step `(max - min) / 65535` is at least twice
+/// the binary32 spacing at `max(|min|, |max|)` (roughly: the extent is at least 1/64 of the
+/// largest coordinate's magnitude).
+pub fn axis_well_conditioned(min: f32, max: f32) -> bool {
+    let d = max as f64 - min as f64;
+    if d == 0.0 {
+        return true;
+    }
+    let m = if min.abs() > max.abs() {
+        min.abs()
+    } else {
+        max.abs()
+    };
+    d / 65535.0 >= 2.0 * f32_spacing(m)
+}
+
 /// Largest error of a decoded `unorm16` value: half a step plus binary32 rounding, 1/131070 + 2^-24.
 pub const UNORM16_ERROR: f32 = 1.0 / 131_070.0 + 1.0 / 16_777_216.0;
 /// Largest error of a decoded `snorm16` value (normals, side): 1/65534 + 2^-24.
@@ -110,6 +138,24 @@ mod tests {
         }
         for q in -32767..=32767i16 {
             assert_eq!(encode_snorm16(decode_snorm16(q)), q);
+        }
+    }
+
+    #[test]
+    fn spacing_and_conditioning() {
+        assert_eq!(f32_spacing(1.0), 1.0 / 8_388_608.0);
+        assert_eq!(f32_spacing(1.5), 1.0 / 8_388_608.0);
+        assert_eq!(f32_spacing(-2.0), 2.0 / 8_388_608.0);
+        assert_eq!(f32_spacing(0.0), f64::from_bits((1023u64 - 149) << 52));
+        assert!(axis_well_conditioned(1.5, 1.7));
+        assert!(axis_well_conditioned(3.0, 3.0));
+        // A 1 cm extent 10 m from the origin: 16-bit steps finer than f32 can hold.
+        assert!(!axis_well_conditioned(10.0, 10.01));
+        // Where it holds, decode then encode is the identity for every code.
+        let (lo, hi) = (100.0f32, 101.6f32);
+        assert!(axis_well_conditioned(lo, hi));
+        for q in 0..=u16::MAX {
+            assert_eq!(encode_position(decode_position(q, lo, hi), lo, hi), q);
         }
     }
 

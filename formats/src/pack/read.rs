@@ -425,30 +425,50 @@ impl<'a> PackView<'a> {
                 }),
             ));
         }
-        for a in 0..3 {
-            if !(lo[a].is_finite() && hi[a].is_finite() && lo[a] <= hi[a]) {
-                return Err(mh.err(
-                    12 + 4 * a,
-                    K::Invalid(Invalid::BadBounds {
-                        axis: a,
-                        min: lo[a],
-                        max: hi[a],
-                    }),
-                ));
-            }
+        if let Err(e) = validate::check_box(lo, hi) {
+            let axis = match e {
+                Invalid::BadBounds { axis, .. } | Invalid::IllConditionedAxis { axis, .. } => axis,
+                _ => 0,
+            };
+            return Err(mh.err(12 + 4 * axis, K::Invalid(e)));
         }
         let n = vertices as usize;
 
         let ps = self.required(Section::Positions)?;
         ps.exact_len(vertices as u64 * POSITION_STRIDE as u64)?;
         let mut positions = Vec::with_capacity(n);
-        for c in ps.b.chunks_exact(POSITION_STRIDE) {
-            let q = |i: usize| u16::from_le_bytes([c[2 * i], c[2 * i + 1]]);
-            positions.push([
-                quant::decode_position(q(0), lo[0], hi[0]),
-                quant::decode_position(q(1), lo[1], hi[1]),
-                quant::decode_position(q(2), lo[2], hi[2]),
-            ]);
+        // Tightness: on each axis with extent, some vertex has code 0 and some 65535; on an axis
+        // without extent every code is 0. Then re-writing the decoded pack gives the same box.
+        let (mut seen_min, mut seen_max) = ([false; 3], [false; 3]);
+        for (v, c) in ps.b.chunks_exact(POSITION_STRIDE).enumerate() {
+            let mut p = [0.0f32; 3];
+            for a in 0..3 {
+                let q = u16::from_le_bytes([c[2 * a], c[2 * a + 1]]);
+                if lo[a] == hi[a] && q != 0 {
+                    return Err(ps.err(
+                        v * POSITION_STRIDE + 2 * a,
+                        K::QuantOutOfRange {
+                            what: "position on an axis without extent",
+                            value: q as i64,
+                        },
+                    ));
+                }
+                seen_min[a] |= q == 0;
+                seen_max[a] |= q == u16::MAX;
+                p[a] = quant::decode_position(q, lo[a], hi[a]);
+            }
+            positions.push(p);
+        }
+        for a in 0..3 {
+            if n > 0 && lo[a] < hi[a] && !(seen_min[a] && seen_max[a]) {
+                return Err(mh.err(
+                    12 + 4 * a + if seen_min[a] { 12 } else { 0 },
+                    K::LooseBounds {
+                        axis: a,
+                        at_max: seen_min[a],
+                    },
+                ));
+            }
         }
 
         let ns = self.required(Section::Normals)?;
@@ -708,7 +728,9 @@ impl<'a> PackView<'a> {
             |k: usize, field: usize| at(Section::Rig, RIG_HEADER_LEN + RIG_RECORD_LEN * k + field);
         match e {
             I::PositionNotFinite { vertex } => at(Section::Positions, vertex * POSITION_STRIDE),
-            I::BadBounds { axis, .. } => at(Section::Mesh, 12 + 4 * axis),
+            I::BadBounds { axis, .. } | I::IllConditionedAxis { axis, .. } => {
+                at(Section::Mesh, 12 + 4 * axis)
+            }
             I::NormalOutOfRange { vertex } | I::NormalNotUnit { vertex, .. } => {
                 at(Section::Normals, vertex * NORMAL_STRIDE)
             }

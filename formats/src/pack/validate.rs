@@ -66,6 +66,8 @@ pub(crate) fn check_mesh(mesh: &Mesh, stage: Stage) -> Result<(), Invalid> {
             return Err(Invalid::PositionNotFinite { vertex });
         }
     }
+    let (lo, hi) = bounds(&mesh.positions);
+    check_box(lo, hi)?;
     if mesh.normals.len() != n {
         return Err(Invalid::VertexArrayLength {
             what: "normals",
@@ -177,6 +179,20 @@ pub(crate) fn check_mesh(mesh: &Mesh, stage: Stage) -> Result<(), Invalid> {
             covered: next_index,
             total: mesh.indices.len() as u64,
         });
+    }
+    Ok(())
+}
+
+/// The bounding box rules: finite, `min <= max`, each axis well conditioned.
+pub(crate) fn check_box(lo: [f32; 3], hi: [f32; 3]) -> Result<(), Invalid> {
+    for axis in 0..3 {
+        let (min, max) = (lo[axis], hi[axis]);
+        if !(min.is_finite() && max.is_finite() && min <= max) {
+            return Err(Invalid::BadBounds { axis, min, max });
+        }
+        if !super::quant::axis_well_conditioned(min, max) {
+            return Err(Invalid::IllConditionedAxis { axis, min, max });
+        }
     }
     Ok(())
 }

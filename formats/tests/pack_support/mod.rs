@@ -54,8 +54,8 @@ pub fn sample_pack(cols: usize, rows: usize, uvs: bool, seed: u64) -> HeadPack {
             let u = i as f32 / (cols - 1) as f32;
             let v = j as f32 / (rows - 1) as f32;
             // Longitude -60..60 degrees around +Z, latitude -45..45 degrees.
-            let lon = (u - 0.5) * 2.0944 + 0.002 * (rng.unit() - 0.5);
-            let lat = (v - 0.5) * 1.5708 + 0.002 * (rng.unit() - 0.5);
+            let lon = (u - 0.5) * 2.0 * std::f32::consts::FRAC_PI_3 + 0.002 * (rng.unit() - 0.5);
+            let lat = (v - 0.5) * std::f32::consts::FRAC_PI_2 + 0.002 * (rng.unit() - 0.5);
             let n = [lon.sin() * lat.cos(), lat.sin(), lon.cos() * lat.cos()];
             positions.push([r * n[0], 1.6 + r * n[1], r * n[2]]);
             normals.push(normalize(n));
@@ -198,7 +198,9 @@ pub fn sample_pack(cols: usize, rows: usize, uvs: bool, seed: u64) -> HeadPack {
         },
         frame,
         rig,
-        language: (seed % 2 == 0).then(|| (0..37u8).map(|b| b.wrapping_mul(11)).collect()),
+        language: seed
+            .is_multiple_of(2)
+            .then(|| (0..37u8).map(|b| b.wrapping_mul(11)).collect()),
         meta,
     }
 }
