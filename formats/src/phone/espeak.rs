@@ -1,0 +1,162 @@
+//! espeak-ng phoneme mnemonics (Brazilian Portuguese voice `pt-br`) onto the canonical inventory.
+//!
+//! The table covers every phoneme of espeak-ng 1.51's `pt` phoneme table and the `base2`,
+//! `base1` and `consonants` tables it inherits (read from `espeak-ng-data/phontab` and checked
+//! with `espeak-ng -v pt-br --ipa "[[...]]"`). Where espeak's own IPA is wrong for Brazilian
+//! Portuguese we follow the language:
+//!
+//! * `&` is `ɐ` (espeak prints æ), `y` is the reduced `ɪ` (espeak prints y), `&/` is `a`;
+//! * `R` is the `r` of consonant clusters (`pR'atU` prato, `bRaz'iU` Brasil), a tap in Brazilian
+//!   Portuguese: `ɾ` (espeak prints r); `*` and `**` are `ɾ`; `x` is the strong r `x`; `r` (coda
+//!   r, `m'ar`) is `r`; `r"` `Q"` are `ʁ`, `h` is `h`;
+//! * `N` after a vowel is espeak's nasal coda (`s'iN` sim, `b'eIN` bem). It is mapped to `ŋ`, as
+//!   espeak's IPA does, so it keeps its own time slot; it is not folded into the vowel because
+//!   the phone mapper keeps the synthesizer's timing as it is. A language table should treat `ŋ`
+//!   after a vowel as that vowel's nasal coda (no visible closure);
+//! * `;` is espeak's short linking glide (IPA `ʲ`, between vowels as in `'i;a`): `j`;
+//! * diphthongs are one label and one phone (`aI` aɪ, `eU` eʊ, `&U~` ɐ̃ʊ̃, `oI~` õɪ̃);
+//!   a trailing `~` nasalises the whole label's vowels;
+//! * `s#` is `z` (espeak's IPA), `ts` `dz` give two phones, `tS` `dZ` (and `tS;` `dZ;`) one;
+//! * labels starting with `_` (`_` `_:` `_!` `_|` ...) and `||` are pauses; stress marks `' , %`
+//!   and length `:` are dropped.
+
+fn symbol(s: &str) -> Option<&'static [&'static str]> {
+    Some(match s {
+        // three characters
+        "dZ;" => &["dʒ"],
+        "tS;" => &["tʃ"],
+        "l/2" | "l/3" => &["l"],
+        // two characters
+        "tS" => &["tʃ"],
+        "dZ" => &["dʒ"],
+        "ts" => &["t", "s"],
+        "dz" => &["d", "z"],
+        "n^" => &["ɲ"],
+        "l^" => &["ʎ"],
+        "n." => &["n"],
+        "l." | "l/" | "L/" | "l#" | "l-" => &["l"],
+        "m-" => &["m"],
+        "n-" => &["n"],
+        "N-" => &["ŋ"],
+        "r-" | "r." => &["ɹ"],
+        "r/" | "R2" | "R3" => &["r"],
+        "r\"" | "Q\"" => &["ʁ"],
+        "**" => &["ɾ"],
+        "s#" => &["z"],
+        "v#" => &["v"],
+        "d[" => &["d"],
+        "t[" => &["t"],
+        "J^" => &["j"],
+        "Q^" => &["ɣ"],
+        "z;" | "Z;" | "z." => &["ʒ"],
+        "s;" | "S;" | "s." => &["ʃ"],
+        "@-" => &["ə"],
+        "&/" | "a/" => &["a"],
+        "i/" => &["j"],
+        "w2" => &["w"],
+        "k#" | "k-" | "kh" => &["k"],
+        "p-" | "ph" => &["p"],
+        "t-" | "c2" => &["t"],
+        "s2" => &["s"],
+        // one character: vowels
+        "a" => &["a"],
+        "&" => &["ɐ"],
+        "A" => &["ɑ"],
+        "e" => &["e"],
+        "E" => &["ɛ"],
+        "i" => &["i"],
+        "I" => &["ɪ"],
+        "y" => &["ɪ"],
+        "Y" => &["o"],
+        "o" => &["o"],
+        "O" => &["ɔ"],
+        "u" => &["u"],
+        "U" => &["ʊ"],
+        "@" => &["ə"],
+        // one character: consonants
+        "p" => &["p"],
+        "b" => &["b"],
+        "B" => &["b"],
+        "t" => &["t"],
+        "d" => &["d"],
+        "k" => &["k"],
+        "c" => &["k"],
+        "q" => &["k"],
+        "g" => &["g"],
+        "J" => &["g"],
+        "f" => &["f"],
+        "v" => &["v"],
+        "T" => &["θ"],
+        "D" => &["ð"],
+        "s" => &["s"],
+        "z" => &["z"],
+        "S" => &["ʃ"],
+        "Z" => &["ʒ"],
+        "C" => &["j"],
+        "x" => &["x"],
+        "X" => &["χ"],
+        "Q" => &["ɣ"],
+        "h" => &["h"],
+        "m" => &["m"],
+        "n" => &["n"],
+        "N" => &["ŋ"],
+        "l" => &["l"],
+        "L" => &["l"],
+        "r" => &["r"],
+        "R" => &["ɾ"],
+        "*" => &["ɾ"],
+        "j" => &["j"],
+        ";" => &["j"],
+        "w" => &["w"],
+        "?" => &["ʔ"],
+        _ => return None,
+    })
+}
+
+/// Parses an espeak-ng mnemonic label; `Err(char index)` at the first symbol not understood.
+pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize> {
+    let mut out: alloc::vec::Vec<&'static str> = alloc::vec::Vec::new();
+    let b = label.as_bytes();
+    let mut i = 0usize;
+    let mut nasal = false;
+    while let Some(&c) = b.get(i) {
+        if !c.is_ascii() {
+            return Err(label.get(..i).map_or(0, |p| p.chars().count()));
+        }
+        match c {
+            b'~' => {
+                nasal = true;
+                i += 1;
+                continue;
+            }
+            b'\'' | b',' | b'%' | b'=' | b':' | b' ' | b'\t' => {
+                i += 1;
+                continue;
+            }
+            _ => {}
+        }
+        let mut matched = false;
+        for len in [3usize, 2, 1] {
+            if let Some(us) = label.get(i..i + len).and_then(symbol) {
+                out.extend_from_slice(us);
+                i += len;
+                matched = true;
+                break;
+            }
+        }
+        if !matched {
+            return Err(i);
+        }
+    }
+    if nasal {
+        // espeak writes the tilde once, after the label's vowels (`&U~`, `oI~`, `&~`).
+        for u in out.iter_mut() {
+            if super::inventory::is_monophthong(u)
+                && let Some(n) = super::inventory::nasal_of(u)
+            {
+                *u = n;
+            }
+        }
+    }
+    Ok(out)
+}

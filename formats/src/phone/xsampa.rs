@@ -1,0 +1,183 @@
+//! X-SAMPA labels (with the conventions of Brazilian Portuguese transcriptions) onto the
+//! canonical inventory.
+//!
+//! Symbols are read longest first (`r\`` before `r\` before `r`). Brazilian Portuguese:
+//! `6` ɐ, `E` ɛ, `O` ɔ, `S` ʃ, `Z` ʒ, `J` ɲ, `L` ʎ, `4` ɾ (tap), `r` r, `R` ʁ, `x` x, `X` χ,
+//! `h` h (the strong-r family), `tS` `dZ` affricates, `~` (or `_~`) nasalises the symbol before it
+//! (`6~` ɐ̃, `e~` ẽ, `a~` ɐ̃, `w~` w̃, `j~` j̃), so `6~w~` is the diphthong `ɐ̃ʊ̃`. The rest of
+//! X-SAMPA maps like the IPA letter it stands for (see [`super::ipa`]): `@` ə, `{` æ, `V` ʌ,
+//! `A` ɑ, `Q` ɒ, `I` ɪ, `U` ʊ, `@\`` ɚ, `3\`` ɝ, `T` θ, `D` ð, `r\` ɹ, `N` ŋ, `G` ɣ, `?` ʔ, ...
+//! Stress (`"` `%` `'`), length (`:` `:\`), syllabic `=`, boundaries (`.` `-` `|`) and `_x`
+//! diacritics other than `_~` are dropped.
+
+fn symbol(s: &str) -> Option<&'static [&'static str]> {
+    Some(match s {
+        // three characters
+        "r\\`" => &["ɹ"],
+        // two characters
+        "tS" => &["tʃ"],
+        "dZ" => &["dʒ"],
+        "ts" => &["t", "s"],
+        "dz" => &["d", "z"],
+        "t`" => &["t"],
+        "d`" => &["d"],
+        "n`" => &["n"],
+        "s`" => &["ʃ"],
+        "z`" => &["ʒ"],
+        "r`" => &["ɾ"],
+        "l`" => &["l"],
+        "@`" => &["ɚ"],
+        "3`" => &["ɝ"],
+        "r\\" => &["ɹ"],
+        "R\\" => &["ʁ"],
+        "J\\" => &["g"],
+        "G\\" => &["g"],
+        "N\\" => &["ŋ"],
+        "B\\" => &["b"],
+        "p\\" => &["p"],
+        "j\\" => &["j"],
+        "X\\" => &["h"],
+        "?\\" => &["h"],
+        "h\\" => &["h"],
+        "K\\" => &["l"],
+        "v\\" => &["v"],
+        "M\\" => &["ɣ"],
+        "L\\" => &["l"],
+        "s\\" => &["ʃ"],
+        "z\\" => &["ʒ"],
+        "x\\" => &["ʃ"],
+        "l\\" => &["ɾ"],
+        "@\\" => &["ə"],
+        "3\\" => &["ɔ"],
+        "I\\" => &["ɪ"],
+        "U\\" => &["ʊ"],
+        // one character: vowels
+        "i" => &["i"],
+        "y" => &["y"],
+        "1" => &["i"],
+        "}" => &["u"],
+        "M" => &["u"],
+        "u" => &["u"],
+        "I" => &["ɪ"],
+        "Y" => &["y"],
+        "U" => &["ʊ"],
+        "e" => &["e"],
+        "2" => &["o"],
+        "8" => &["o"],
+        "7" => &["o"],
+        "o" => &["o"],
+        "E" => &["ɛ"],
+        "9" => &["ɔ"],
+        "3" => &["ə"],
+        "V" => &["ʌ"],
+        "O" => &["ɔ"],
+        "{" => &["æ"],
+        "6" => &["ɐ"],
+        "a" => &["a"],
+        "&" => &["ɒ"],
+        "A" => &["ɑ"],
+        "Q" => &["ɒ"],
+        "@" => &["ə"],
+        // one character: consonants
+        "p" => &["p"],
+        "b" => &["b"],
+        "t" => &["t"],
+        "d" => &["d"],
+        "c" => &["k"],
+        "k" => &["k"],
+        "g" => &["g"],
+        "q" => &["k"],
+        "?" => &["ʔ"],
+        "m" => &["m"],
+        "F" => &["m"],
+        "n" => &["n"],
+        "J" => &["ɲ"],
+        "N" => &["ŋ"],
+        "r" => &["r"],
+        "4" => &["ɾ"],
+        "B" => &["b"],
+        "f" => &["f"],
+        "v" => &["v"],
+        "P" => &["v"],
+        "T" => &["θ"],
+        "D" => &["ð"],
+        "s" => &["s"],
+        "z" => &["z"],
+        "S" => &["ʃ"],
+        "Z" => &["ʒ"],
+        "C" => &["j"],
+        "x" => &["x"],
+        "G" => &["ɣ"],
+        "X" => &["χ"],
+        "R" => &["ʁ"],
+        "h" => &["h"],
+        "K" => &["l"],
+        "j" => &["j"],
+        "l" => &["l"],
+        "L" => &["ʎ"],
+        "5" => &["l"],
+        "w" => &["w"],
+        "W" => &["w"],
+        "H" => &["w"],
+        _ => return None,
+    })
+}
+
+/// Parses an X-SAMPA label; `Err(char index)` at the first symbol not understood.
+pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize> {
+    let mut out: alloc::vec::Vec<&'static str> = alloc::vec::Vec::new();
+    let b = label.as_bytes();
+    let mut i = 0usize;
+    let nasalise = |out: &mut alloc::vec::Vec<&'static str>| {
+        if let Some(last) = out.last_mut()
+            && let Some(n) = super::inventory::nasal_of(last)
+        {
+            *last = n;
+        }
+    };
+    while let Some(&c) = b.get(i) {
+        if !c.is_ascii() {
+            return Err(label.get(..i).map_or(0, |p| p.chars().count()));
+        }
+        match c {
+            b'~' => {
+                nasalise(&mut out);
+                i += 1;
+                continue;
+            }
+            b'"' | b'%' | b'\'' | b'=' | b'.' | b'-' | b'|' | b' ' | b'\t' => {
+                i += 1;
+                continue;
+            }
+            b':' => {
+                i += if b.get(i + 1) == Some(&b'\\') { 2 } else { 1 };
+                continue;
+            }
+            b'_' => {
+                // Diacritic `_x` (or `_?\`); `_~` nasalises.
+                match b.get(i + 1) {
+                    Some(b'~') => nasalise(&mut out),
+                    Some(b'?') if b.get(i + 2) == Some(&b'\\') => i += 1,
+                    Some(_) => {}
+                    None => return Err(i),
+                }
+                i += 2;
+                continue;
+            }
+            _ => {}
+        }
+        let mut matched = false;
+        for len in [3usize, 2, 1] {
+            if let Some(us) = label.get(i..i + len).and_then(symbol) {
+                out.extend_from_slice(us);
+                i += len;
+                matched = true;
+                break;
+            }
+        }
+        if !matched {
+            return Err(i);
+        }
+    }
+    Ok(out)
+}

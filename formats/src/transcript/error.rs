@@ -1,0 +1,328 @@
+//! Errors of the transcription readers.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt;
+
+/// A place in the decoded text of a transcription file: 1-based line and 1-based column, the
+/// column counted in Unicode scalar values (characters), not bytes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub struct Pos {
+    /// Line number, starting at 1.
+    pub line: u32,
+    /// Column number in characters, starting at 1.
+    pub column: u32,
+}
+
+impl fmt::Display for Pos {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}", self.line, self.column)
+    }
+}
+
+/// Renders `:line:column` after the file name, or nothing when there is no position.
+struct PosSuffix(Option<Pos>);
+
+impl fmt::Display for PosSuffix {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            Some(p) => write!(f, ":{p}"),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Why a transcription could not be read. Displayed as `name:line:column: what`, e.g.
+/// `ptbr01.TextGrid:57:20: interval 12 ends (0.310 s) before it starts (0.455 s)`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{name}{}: {kind}", PosSuffix(*.pos))]
+pub struct TranscriptError {
+    /// The name given in [`super::ReadOptions::name`] (usually the file name); may be empty.
+    pub name: String,
+    /// Where in the file, when the problem has a place (tier selection errors have none).
+    pub pos: Option<Pos>,
+    /// What went wrong.
+    pub kind: ErrorKind,
+}
+
+impl TranscriptError {
+    /// The 1-based line of the problem, if it has a place in the file.
+    pub fn line(&self) -> Option<u32> {
+        self.pos.map(|p| p.line)
+    }
+}
+
+/// What went wrong while reading a transcription. Times in messages are seconds.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ErrorKind {
+    /// The bytes are not valid UTF-8 (and carry no UTF-16 byte-order mark).
+    #[error("invalid UTF-8 (byte offset {offset}); save the file as UTF-8 or UTF-16 with BOM")]
+    InvalidUtf8 {
+        /// Byte offset of the first invalid byte in the file.
+        offset: usize,
+    },
+    /// A UTF-16 file with an odd number of bytes.
+    #[error("UTF-16 text with an odd number of bytes ({len}); the file is truncated")]
+    OddUtf16Length {
+        /// Length of the file in bytes.
+        len: usize,
+    },
+    /// An unpaired surrogate in UTF-16 text.
+    #[error("invalid UTF-16 (unpaired surrogate at byte offset {offset})")]
+    InvalidUtf16 {
+        /// Byte offset of the bad code unit in the file.
+        offset: usize,
+    },
+    /// The format could not be told from the content or the name; pass it explicitly.
+    #[error(
+        "cannot tell the transcription format; name the file .TextGrid/.lab/.pho/.tsv/.csv/.json or choose the format"
+    )]
+    UnknownFormat,
+    /// The file is empty (or holds only white space and comments).
+    #[error("empty file")]
+    Empty,
+    /// Praat binary TextGrids are not read; save as text from Praat.
+    #[error("binary TextGrid (ooBinaryFile) is not supported; save it as a text file in Praat")]
+    BinaryTextGrid,
+    /// The header of a TextGrid is wrong.
+    #[error("not a TextGrid text file: {detail}")]
+    BadHeader {
+        /// What was expected.
+        detail: &'static str,
+    },
+    /// A string literal has no closing quote.
+    #[error("unterminated string (opening quote here)")]
+    UnterminatedString,
+    /// A `<...>` flag has no closing `>` on its line.
+    #[error("unterminated flag `<...`")]
+    UnterminatedFlag,
+    /// The file ended where more was expected.
+    #[error("unexpected end of file: expected {expected}")]
+    UnexpectedEof {
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// Another token than the expected one.
+    #[error("expected {expected}, found {found}")]
+    Expected {
+        /// What was expected.
+        expected: &'static str,
+        /// What the file has there (abridged).
+        found: String,
+    },
+    /// A number that does not parse.
+    #[error("not a number: `{text}`")]
+    BadNumber {
+        /// The text found (abridged).
+        text: String,
+    },
+    /// A NaN or infinite time.
+    #[error("time is not finite: `{text}`")]
+    NotFinite {
+        /// The text found.
+        text: String,
+    },
+    /// A count (of tiers, intervals) that is not a non-negative integer.
+    #[error("bad count `{text}`")]
+    BadCount {
+        /// The text found.
+        text: String,
+    },
+    /// A negative time.
+    #[error("{what} {index} has a negative time ({time:.3} s)")]
+    NegativeTime {
+        /// "interval" or "segment".
+        what: &'static str,
+        /// 1-based index of the interval/segment in its tier or file.
+        index: usize,
+        /// The time in seconds.
+        time: f64,
+    },
+    /// A segment whose end is before its start.
+    #[error("{what} {index} ends ({end:.3} s) before it starts ({start:.3} s)")]
+    EndBeforeStart {
+        /// "interval" or "segment".
+        what: &'static str,
+        /// 1-based index.
+        index: usize,
+        /// Start, seconds.
+        start: f64,
+        /// End, seconds.
+        end: f64,
+    },
+    /// A segment that starts before the previous one started.
+    #[error(
+        "{what} {index} starts ({start:.3} s) before the previous one ({prev_start:.3} s): not sorted by time"
+    )]
+    Unsorted {
+        /// "interval" or "segment".
+        what: &'static str,
+        /// 1-based index.
+        index: usize,
+        /// Start, seconds.
+        start: f64,
+        /// Start of the previous segment, seconds.
+        prev_start: f64,
+    },
+    /// A segment that starts before the previous one ended.
+    #[error(
+        "{what} {index} starts ({start:.3} s) before the previous one ends ({prev_end:.3} s): overlap"
+    )]
+    Overlap {
+        /// "interval" or "segment".
+        what: &'static str,
+        /// 1-based index.
+        index: usize,
+        /// Start, seconds.
+        start: f64,
+        /// End of the previous segment, seconds.
+        prev_end: f64,
+    },
+    /// The TextGrid has no tier of the requested name.
+    #[error("no tier named \"{wanted}\"; tiers: {}", list(.available))]
+    TierNotFound {
+        /// The requested name.
+        wanted: String,
+        /// `name (class)` of every tier in the file.
+        available: Vec<String>,
+    },
+    /// No tier was requested and none is named phones/phone/segments, and there is not exactly
+    /// one interval tier.
+    #[error("cannot choose a tier (none is named phones/phone/segments); choose one of: {}", list(.available))]
+    AmbiguousTier {
+        /// `name (class)` of every tier in the file.
+        available: Vec<String>,
+    },
+    /// The requested tier is a point tier (TextTier), which has no durations.
+    #[error("tier \"{name}\" is a point tier (TextTier), not an interval tier")]
+    NotAnIntervalTier {
+        /// The tier name.
+        name: String,
+    },
+    /// The file has no interval tier at all.
+    #[error("the TextGrid has no interval tier")]
+    NoIntervalTier,
+    /// An HTK label line without start and end times.
+    #[error("label line needs `start end label` (times in 100 ns); found only `{found}`")]
+    MissingTimes {
+        /// The line's content (abridged).
+        found: String,
+    },
+    /// An HTK master label file (several utterances) instead of one label file.
+    #[error("HTK master label files (#!MLF!#) are not supported; give one .lab file")]
+    MasterLabelFile,
+    /// A line with an odd number of pitch values in a .pho file.
+    #[error("pitch points must come in pairs (position %, pitch Hz)")]
+    OddPitchPairs,
+    /// A .pho line without a duration.
+    #[error("phone line needs `phone duration_ms [pos pitch]*`")]
+    MissingDuration,
+    /// A delimited file whose header lacks a needed column.
+    #[error("no {which} column in the header (columns: {}); expected names like {hint}", list(.header))]
+    MissingColumn {
+        /// "start", "end" or "label".
+        which: &'static str,
+        /// The header's column names.
+        header: Vec<String>,
+        /// Example accepted names.
+        hint: &'static str,
+    },
+    /// The first line of a delimited file is data, not a header.
+    #[error("the first line must be a header naming the columns (e.g. start<TAB>end<TAB>label)")]
+    MissingHeader,
+    /// A row with too few fields.
+    #[error("row has {found} fields; the {which} column is field {needed}")]
+    TooFewFields {
+        /// Fields in the row.
+        found: usize,
+        /// 1-based field number needed.
+        needed: usize,
+        /// Which column.
+        which: &'static str,
+    },
+    /// A quoted CSV field without its closing quote on the same line.
+    #[error("unterminated quoted field")]
+    UnterminatedField,
+    /// Malformed JSON.
+    #[error("JSON: {detail}")]
+    Json {
+        /// What is wrong.
+        detail: String,
+    },
+    /// JSON nested deeper than the reader allows.
+    #[error("JSON nested too deeply")]
+    JsonTooDeep,
+}
+
+fn list(items: &[String]) -> String {
+    if items.is_empty() {
+        return String::from("(none)");
+    }
+    let mut s = String::new();
+    for (i, it) in items.iter().enumerate() {
+        if i > 0 {
+            s.push_str(", ");
+        }
+        s.push_str(it);
+    }
+    s
+}
+
+/// An error before it knows the file name; `at` is a byte offset in the decoded text.
+#[derive(Debug)]
+pub(crate) struct Fail {
+    pub at: Option<Loc>,
+    pub kind: ErrorKind,
+}
+
+/// Where a [`Fail`] happened.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Loc {
+    /// Byte offset in the decoded text (converted to line/column at the end).
+    Text(usize),
+    /// Already a line/column (decoding errors, where there is no text yet).
+    Pos(Pos),
+}
+
+impl Fail {
+    pub(crate) fn at(offset: usize, kind: ErrorKind) -> Self {
+        Fail {
+            at: Some(Loc::Text(offset)),
+            kind,
+        }
+    }
+    pub(crate) fn nowhere(kind: ErrorKind) -> Self {
+        Fail { at: None, kind }
+    }
+}
+
+/// Abridges input text for an error message (at most 40 characters).
+pub(crate) fn abridge(s: &str) -> String {
+    let mut out = String::new();
+    for (n, c) in s.chars().enumerate() {
+        if n == 40 {
+            out.push('…');
+            break;
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Line and column of a byte offset in `text` (offset clamped to the text, and moved back to a
+/// character boundary).
+pub(crate) fn pos_of(text: &str, offset: usize) -> Pos {
+    let mut off = offset.min(text.len());
+    while off > 0 && !text.is_char_boundary(off) {
+        off -= 1;
+    }
+    let before = text.get(..off).unwrap_or("");
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = before.get(line_start..).map_or(0, |s| s.chars().count()) + 1;
+    Pos {
+        line: u32::try_from(line).unwrap_or(u32::MAX),
+        column: u32::try_from(column).unwrap_or(u32::MAX),
+    }
+}

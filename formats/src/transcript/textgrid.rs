@@ -1,0 +1,320 @@
+//! Praat TextGrid, long and short text formats.
+//!
+//! Both formats are the same sequence of values (strings, numbers, `<exists>` flags); the long
+//! format adds `key = ` labels and `item [1]:` headings, which the lexer skips, as Praat does.
+//! Strings are `"..."` with `""` for a quote inside; `!` starts a comment to the end of the line.
+
+use super::error::{ErrorKind, Fail, abridge};
+use super::{Located, Segment, Transcript, text, validate};
+use alloc::format;
+use alloc::string::String;
+use alloc::vec::Vec;
+
+enum Tok<'a> {
+    Str(String),
+    Num(&'a str),
+    Flag(&'a str),
+    Eof,
+}
+
+struct Lexer<'a> {
+    s: &'a str,
+    i: usize,
+}
+
+impl<'a> Lexer<'a> {
+    fn peek_byte(&self) -> Option<u8> {
+        self.s.as_bytes().get(self.i).copied()
+    }
+
+    /// Next value token and its byte offset.
+    fn next(&mut self) -> Result<(Tok<'a>, usize), Fail> {
+        let b = self.s.as_bytes();
+        loop {
+            let Some(c) = self.peek_byte() else {
+                return Ok((Tok::Eof, self.i));
+            };
+            let start = self.i;
+            match c {
+                b' ' | b'\t' | b'\r' | b'\n' | b'=' | b':' | b'?' => self.i += 1,
+                b'!' => {
+                    while self.peek_byte().is_some_and(|c| c != b'\n') {
+                        self.i += 1;
+                    }
+                }
+                b'[' => {
+                    // `item [1]:` headings: skip to the closing bracket on this line.
+                    while let Some(c) = self.peek_byte() {
+                        self.i += 1;
+                        if c == b']' || c == b'\n' {
+                            break;
+                        }
+                    }
+                }
+                b'"' => {
+                    self.i += 1;
+                    let mut out = String::new();
+                    loop {
+                        let rest = self.s.get(self.i..).unwrap_or("");
+                        let Some(q) = rest.find('"') else {
+                            return Err(Fail::at(start, ErrorKind::UnterminatedString));
+                        };
+                        out.push_str(rest.get(..q).unwrap_or(""));
+                        self.i += q + 1;
+                        if self.peek_byte() == Some(b'"') {
+                            out.push('"');
+                            self.i += 1;
+                        } else {
+                            return Ok((Tok::Str(out), start));
+                        }
+                    }
+                }
+                b'<' => {
+                    while self.peek_byte().is_some_and(|c| c != b'>' && c != b'\n') {
+                        self.i += 1;
+                    }
+                    if self.peek_byte() != Some(b'>') {
+                        return Err(Fail::at(start, ErrorKind::UnterminatedFlag));
+                    }
+                    self.i += 1;
+                    return Ok((Tok::Flag(self.s.get(start..self.i).unwrap_or("")), start));
+                }
+                b'0'..=b'9' | b'-' | b'+' | b'.' => {
+                    while self
+                        .peek_byte()
+                        .is_some_and(|c| !c.is_ascii_whitespace() && c != b'!' && c != b'"')
+                    {
+                        self.i += 1;
+                    }
+                    return Ok((Tok::Num(self.s.get(start..self.i).unwrap_or("")), start));
+                }
+                c if c.is_ascii_alphabetic() => {
+                    // A key such as `xmin`, `class`, `intervals`, `tiers`: skip it.
+                    while b
+                        .get(self.i)
+                        .is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_')
+                    {
+                        self.i += 1;
+                    }
+                }
+                _ => {
+                    // Anything else (stray punctuation, non-ASCII outside strings) is garbage.
+                    let rest = self.s.get(start..).unwrap_or("");
+                    let word: String = rest.chars().take_while(|c| !c.is_whitespace()).collect();
+                    return Err(Fail::at(
+                        start,
+                        ErrorKind::Expected {
+                            expected: "a number, a \"string\" or a <flag>",
+                            found: abridge(&word),
+                        },
+                    ));
+                }
+            }
+        }
+    }
+}
+
+fn describe(t: &Tok<'_>) -> String {
+    match t {
+        Tok::Str(s) => format!("\"{}\"", abridge(s)),
+        Tok::Num(n) => format!("number {}", abridge(n)),
+        Tok::Flag(f) => abridge(f),
+        Tok::Eof => String::from("end of file"),
+    }
+}
+
+struct Parser<'a> {
+    lx: Lexer<'a>,
+}
+
+impl<'a> Parser<'a> {
+    fn wrong(expected: &'static str, t: Tok<'_>, at: usize) -> Fail {
+        match t {
+            Tok::Eof => Fail::at(at, ErrorKind::UnexpectedEof { expected }),
+            other => Fail::at(
+                at,
+                ErrorKind::Expected {
+                    expected,
+                    found: describe(&other),
+                },
+            ),
+        }
+    }
+
+    fn string(&mut self, expected: &'static str) -> Result<(String, usize), Fail> {
+        match self.lx.next()? {
+            (Tok::Str(s), at) => Ok((s, at)),
+            (t, at) => Err(Self::wrong(expected, t, at)),
+        }
+    }
+
+    fn number(&mut self, expected: &'static str) -> Result<(f64, usize), Fail> {
+        match self.lx.next()? {
+            (Tok::Num(n), at) => Ok((text::number(n, at)?, at)),
+            (t, at) => Err(Self::wrong(expected, t, at)),
+        }
+    }
+
+    fn count(&mut self, expected: &'static str) -> Result<usize, Fail> {
+        match self.lx.next()? {
+            (Tok::Num(n), at) => n
+                .parse::<usize>()
+                .map_err(|_| Fail::at(at, ErrorKind::BadCount { text: abridge(n) })),
+            (t, at) => Err(Self::wrong(expected, t, at)),
+        }
+    }
+}
+
+struct Tier {
+    name: String,
+    interval: bool,
+    items: Vec<Located>,
+}
+
+/// Reads the interval tier chosen by `tier` (see [`super::ReadOptions::tier`]).
+pub(crate) fn read(s: &str, tier: Option<&str>) -> Result<Transcript, Fail> {
+    let mut p = Parser {
+        lx: Lexer { s, i: 0 },
+    };
+    let (ft, at) = p.string("\"ooTextFile\"")?;
+    if ft != "ooTextFile" && ft != "ooTextFile short" {
+        return Err(Fail::at(
+            at,
+            ErrorKind::BadHeader {
+                detail: "File type must be \"ooTextFile\"",
+            },
+        ));
+    }
+    let (class, at) = p.string("\"TextGrid\"")?;
+    if !class.starts_with("TextGrid") {
+        return Err(Fail::at(
+            at,
+            ErrorKind::BadHeader {
+                detail: "Object class must be \"TextGrid\"",
+            },
+        ));
+    }
+    p.number("the TextGrid xmin")?;
+    p.number("the TextGrid xmax")?;
+    let ntiers = match p.lx.next()? {
+        (Tok::Flag("<exists>"), _) => p.count("the number of tiers")?,
+        (Tok::Flag("<absent>"), _) => 0,
+        (t, at) => return Err(Parser::wrong("<exists> or <absent>", t, at)),
+    };
+    let mut tiers = Vec::new();
+    for _ in 0..ntiers {
+        tiers.push(read_tier(&mut p)?);
+    }
+    // Anything after the last tier would mean the counts are wrong.
+    match p.lx.next()? {
+        (Tok::Eof, _) => {}
+        (t, at) => {
+            return Err(Parser::wrong("end of file after the last tier", t, at));
+        }
+    }
+    let chosen = choose(&tiers, tier)?;
+    let Some(t) = tiers.into_iter().nth(chosen) else {
+        return Err(Fail::nowhere(ErrorKind::NoIntervalTier));
+    };
+    validate(t.items, "interval")
+}
+
+fn read_tier(p: &mut Parser<'_>) -> Result<Tier, Fail> {
+    let (class, at) = p.string("a tier class (\"IntervalTier\" or \"TextTier\")")?;
+    let interval = match class.as_str() {
+        "IntervalTier" => true,
+        "TextTier" => false,
+        _ => {
+            return Err(Fail::at(
+                at,
+                ErrorKind::Expected {
+                    expected: "\"IntervalTier\" or \"TextTier\"",
+                    found: format!("\"{}\"", abridge(&class)),
+                },
+            ));
+        }
+    };
+    let (name, _) = p.string("the tier name")?;
+    p.number("the tier xmin")?;
+    p.number("the tier xmax")?;
+    let n = p.count("the number of intervals/points")?;
+    let mut items = Vec::new();
+    for _ in 0..n {
+        if interval {
+            let (start, start_at) = p.number("interval xmin")?;
+            let (end, end_at) = p.number("interval xmax")?;
+            let (label, _) = p.string("interval text")?;
+            items.push(Located {
+                seg: Segment {
+                    start,
+                    end,
+                    label: String::from(label.trim()),
+                },
+                start_at,
+                end_at,
+            });
+        } else {
+            p.number("point time")?;
+            p.string("point mark")?;
+        }
+    }
+    Ok(Tier {
+        name,
+        interval,
+        items,
+    })
+}
+
+/// Preferred names for the default tier, in order.
+const DEFAULT_TIERS: [&str; 7] = [
+    "phones", "phone", "phons", "phonemes", "phoneme", "segments", "segment",
+];
+
+fn choose(tiers: &[Tier], wanted: Option<&str>) -> Result<usize, Fail> {
+    let available = || -> Vec<String> {
+        tiers
+            .iter()
+            .map(|t| {
+                let class = if t.interval {
+                    "IntervalTier"
+                } else {
+                    "TextTier"
+                };
+                format!("\"{}\" ({class})", t.name)
+            })
+            .collect()
+    };
+    if let Some(w) = wanted {
+        let found = tiers.iter().position(|t| t.name == w).or_else(|| {
+            tiers
+                .iter()
+                .position(|t| t.name.trim().eq_ignore_ascii_case(w.trim()))
+        });
+        return match found {
+            Some(i) if tiers.get(i).is_some_and(|t| t.interval) => Ok(i),
+            Some(_) => Err(Fail::nowhere(ErrorKind::NotAnIntervalTier {
+                name: String::from(w),
+            })),
+            None => Err(Fail::nowhere(ErrorKind::TierNotFound {
+                wanted: String::from(w),
+                available: available(),
+            })),
+        };
+    }
+    for name in DEFAULT_TIERS {
+        if let Some(i) = tiers
+            .iter()
+            .position(|t| t.interval && t.name.trim().eq_ignore_ascii_case(name))
+        {
+            return Ok(i);
+        }
+    }
+    let mut intervals = tiers.iter().enumerate().filter(|(_, t)| t.interval);
+    match (intervals.next(), intervals.next()) {
+        (Some((i, _)), None) => Ok(i),
+        (None, _) => Err(Fail::nowhere(ErrorKind::NoIntervalTier)),
+        _ => Err(Fail::nowhere(ErrorKind::AmbiguousTier {
+            available: available(),
+        })),
+    }
+}
