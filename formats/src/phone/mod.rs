@@ -55,8 +55,8 @@ impl Alphabet {
     /// All alphabets, in the order [`detect`] prefers them on a tie.
     pub const ALL: [Alphabet; 4] = [
         Alphabet::Ipa,
-        Alphabet::XSampa,
         Alphabet::Espeak,
+        Alphabet::XSampa,
         Alphabet::Arpabet,
     ];
 
@@ -127,6 +127,11 @@ pub fn map(label: &str, alphabet: Alphabet) -> Result<Vec<&'static str>, Unknown
     Ok(phones)
 }
 
+/// Position of an alphabet in [`Alphabet::ALL`].
+fn idx(a: Alphabet) -> usize {
+    Alphabet::ALL.iter().position(|x| *x == a).unwrap_or(0)
+}
+
 /// Guesses the alphabet of a transcription's labels. Deterministic:
 ///
 /// 1. any label with a non-ASCII character: [`Alphabet::Ipa`] (the other three are ASCII);
@@ -134,9 +139,12 @@ pub fn map(label: &str, alphabet: Alphabet) -> Result<Vec<&'static str>, Unknown
 ///    phone, the usual shape of a phone transcription (this tells `hh`, `iy` in ARPAbet from
 ///    IPA, which would read them as two phones);
 /// 3. a tie goes to the alphabet with more of its tell-tale labels: espeak `& * n^ l^ &~ &U~ @-
-///    s# ;`, X-SAMPA symbols with `6 4 { } \ `` or `J L` alone, ARPAbet symbols of two or more
+///    s# ; y` (`y` is espeak's reduced i in pt-br), X-SAMPA symbols with `6 4 { } \ `` or `J L` alone, ARPAbet symbols of two or more
 ///    letters or with a stress digit;
-/// 4. a remaining tie goes to the first of [`Alphabet::ALL`] (IPA, X-SAMPA, espeak, ARPAbet).
+/// 4. a remaining tie goes to the first of [`Alphabet::ALL`] (IPA, espeak, X-SAMPA, ARPAbet):
+///    plain ASCII letters read as IPA, and a pt-br label set that espeak and X-SAMPA both read
+///    (`a e i o u p b t d k g f v s z S Z m n l x R U`) is taken as espeak, the project's own
+///    source of timings.
 ///
 /// No labels (or only pauses) give [`Alphabet::Ipa`].
 pub fn detect<'a, I: IntoIterator<Item = &'a str>>(labels: I) -> Alphabet {
@@ -157,17 +165,17 @@ pub fn detect<'a, I: IntoIterator<Item = &'a str>>(labels: I) -> Alphabet {
         }
         if matches!(
             l,
-            "&" | "*" | "n^" | "l^" | "&~" | "&U~" | "@-" | "s#" | ";"
+            "&" | "*" | "n^" | "l^" | "&~" | "&U~" | "@-" | "s#" | ";" | "y"
         ) {
-            tells[2] += 1;
+            tells[idx(Alphabet::Espeak)] += 1;
         }
         if l.contains(['6', '4', '{', '}', '\\', '`']) || l == "J" || l == "L" {
-            tells[1] += 1;
+            tells[idx(Alphabet::XSampa)] += 1;
         }
         let up = l.to_ascii_uppercase();
         let bare = up.trim_end_matches(['0', '1', '2']);
         if arpabet::is_symbol(bare) && (bare.len() >= 2 || bare.len() < up.len()) {
-            tells[3] += 1;
+            tells[idx(Alphabet::Arpabet)] += 1;
         }
     }
     let mut best = 0usize;

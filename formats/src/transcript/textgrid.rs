@@ -14,6 +14,8 @@ enum Tok<'a> {
     Str(String),
     Num(&'a str),
     Flag(&'a str),
+    /// A bare word where a value belongs.
+    Word(&'a str),
     Eof,
 }
 
@@ -89,12 +91,23 @@ impl<'a> Lexer<'a> {
                     return Ok((Tok::Num(self.s.get(start..self.i).unwrap_or("")), start));
                 }
                 c if c.is_ascii_alphabetic() => {
-                    // A key such as `xmin`, `class`, `intervals`, `tiers`: skip it.
                     while b
                         .get(self.i)
                         .is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_')
                     {
                         self.i += 1;
+                    }
+                    // A key (`xmin =`, `intervals:`, `tiers?`, `item [`, `File type`) is
+                    // skipped; a bare word where a value belongs (`NaN`, `inf`) is returned.
+                    let mut j = self.i;
+                    while b.get(j).is_some_and(|c| *c == b' ' || *c == b'\t') {
+                        j += 1;
+                    }
+                    let key = b.get(j).is_some_and(|c| {
+                        matches!(c, b'=' | b':' | b'?' | b'[') || c.is_ascii_alphabetic()
+                    });
+                    if !key {
+                        return Ok((Tok::Word(self.s.get(start..self.i).unwrap_or("")), start));
                     }
                 }
                 _ => {
@@ -119,6 +132,7 @@ fn describe(t: &Tok<'_>) -> String {
         Tok::Str(s) => format!("\"{}\"", abridge(s)),
         Tok::Num(n) => format!("number {}", abridge(n)),
         Tok::Flag(f) => abridge(f),
+        Tok::Word(w) => format!("`{}`", abridge(w)),
         Tok::Eof => String::from("end of file"),
     }
 }
@@ -150,7 +164,7 @@ impl<'a> Parser<'a> {
 
     fn number(&mut self, expected: &'static str) -> Result<(f64, usize), Fail> {
         match self.lx.next()? {
-            (Tok::Num(n), at) => Ok((text::number(n, at)?, at)),
+            (Tok::Num(n) | Tok::Word(n), at) => Ok((text::number(n, at)?, at)),
             (t, at) => Err(Self::wrong(expected, t, at)),
         }
     }
