@@ -147,97 +147,172 @@ pub enum Invalid {
     /// A count does not fit the format's 32-bit fields.
     #[error("{what} count {count} exceeds the format's limit of {limit}")]
     TooMany {
+        /// What is counted.
         what: &'static str,
+        /// The count found.
         count: usize,
+        /// The largest value allowed.
         limit: u64,
     },
     /// A per-vertex array's length differs from the vertex count.
     #[error("{what} has {found} entries but the mesh has {vertices} vertices")]
     VertexArrayLength {
+        /// Which array (`"normals"` or `"uvs"`).
         what: &'static str,
+        /// Its number of entries.
         found: usize,
+        /// Number of vertices of the mesh.
         vertices: usize,
     },
     /// A position coordinate is NaN or infinite.
     #[error("position of vertex {vertex} is not finite")]
-    PositionNotFinite { vertex: usize },
+    PositionNotFinite {
+        /// Vertex number.
+        vertex: usize,
+    },
     /// The bounding box is not finite or has min > max.
     #[error("bounding box axis {axis} is invalid (min {min}, max {max})")]
-    BadBounds { axis: usize, min: f32, max: f32 },
+    BadBounds {
+        /// Axis (0 x, 1 y, 2 z) of the mesh frame.
+        axis: usize,
+        /// Minimum (mesh units).
+        min: f32,
+        /// Maximum (mesh units).
+        max: f32,
+    },
     /// An axis is too narrow for its distance from the origin: 16-bit steps would be finer than
     /// binary32 can hold there, so the stored codes would not survive a read and re-write.
     #[error(
         "bounding box axis {axis} spans only {min}..{max}: its 16-bit step is finer than f32 precision there (the extent must be 0 or at least about 1/64 of the largest |coordinate|; move the mesh nearer its origin)"
     )]
-    IllConditionedAxis { axis: usize, min: f32, max: f32 },
+    IllConditionedAxis {
+        /// Axis (0 x, 1 y, 2 z) of the mesh frame.
+        axis: usize,
+        /// Minimum (mesh units).
+        min: f32,
+        /// Maximum (mesh units).
+        max: f32,
+    },
     /// A normal is NaN, infinite, or has a component outside [-1, 1].
     #[error("normal of vertex {vertex} has a component that is not finite or outside [-1, 1]")]
-    NormalOutOfRange { vertex: usize },
+    NormalOutOfRange {
+        /// Vertex number.
+        vertex: usize,
+    },
     /// A normal's length is too far from 1.
     #[error("normal of vertex {vertex} has length {length}, not 1")]
-    NormalNotUnit { vertex: usize, length: f32 },
+    NormalNotUnit {
+        /// Vertex number.
+        vertex: usize,
+        /// Approximate length.
+        length: f32,
+    },
     /// A texture coordinate is NaN or infinite.
     #[error("uv of vertex {vertex} is not finite")]
-    UvNotFinite { vertex: usize },
+    UvNotFinite {
+        /// Vertex number.
+        vertex: usize,
+    },
     /// The index count is not a multiple of 3.
     #[error("index count {count} is not a multiple of 3")]
-    IndexCountNotTriangles { count: usize },
+    IndexCountNotTriangles {
+        /// The index count.
+        count: usize,
+    },
     /// A sub-mesh's vertex or index range does not start where the previous one ended.
     #[error(
         "sub-mesh {submesh} {what} range starts at {found}, expected {expected} (sub-meshes cover the mesh in order)"
     )]
     SubMeshNotContiguous {
+        /// Sub-mesh number.
         submesh: usize,
+        /// `"vertex"` or `"index"`.
         what: &'static str,
+        /// Where the range starts.
         found: u64,
+        /// Where the previous range ended.
         expected: u64,
     },
     /// The sub-meshes do not cover all vertices or all indices.
     #[error("sub-meshes cover {covered} {what} but the mesh has {total}")]
     SubMeshCoverage {
+        /// `"vertices"` or `"indices"`.
         what: &'static str,
+        /// How many the sub-meshes cover.
         covered: u64,
+        /// How many the mesh has.
         total: u64,
     },
     /// A sub-mesh's index count is not a multiple of 3.
     #[error("sub-mesh {submesh} has {count} indices, not a multiple of 3")]
-    SubMeshNotTriangles { submesh: usize, count: u32 },
+    SubMeshNotTriangles {
+        /// Sub-mesh number.
+        submesh: usize,
+        /// Its index count.
+        count: u32,
+    },
     /// A triangle index lies outside its sub-mesh's vertex range.
     #[error("index {position} is {value}, outside sub-mesh {submesh} (vertices {first}..{end})")]
     IndexOutOfSubMesh {
+        /// Position in `Mesh::indices`.
         position: usize,
+        /// The index.
         value: u32,
+        /// Sub-mesh number.
         submesh: usize,
+        /// First vertex of the sub-mesh.
         first: u32,
+        /// End (exclusive) of the sub-mesh's vertex range.
         end: u64,
     },
     /// The frame's rotation, origin or scale has a NaN or infinity.
     #[error("head frame {what} is not finite")]
-    FrameNotFinite { what: &'static str },
+    FrameNotFinite {
+        /// `"rotation"`, `"origin"` or `"mm_per_unit"`.
+        what: &'static str,
+    },
     /// The frame's rotation is not orthonormal with determinant +1 (tolerance 1e-3).
     #[error("head frame rotation is not a proper rotation (deviation {deviation})")]
-    NotARotation { deviation: f32 },
+    NotARotation {
+        /// Largest deviation of `R Rᵀ` from the identity or of `det R` from 1.
+        deviation: f32,
+    },
     /// The scale is not > 0.
     #[error("head frame mm_per_unit is {value}, must be > 0")]
-    BadScale { value: f32 },
+    BadScale {
+        /// The scale (mm per mesh unit).
+        value: f32,
+    },
     /// A rig point (P1..P4, TMJ) or the mouth width is NaN or infinite.
     #[error("rig {what} is not finite")]
-    RigNotFinite { what: &'static str },
+    RigNotFinite {
+        /// Which point (`"P1"`..`"P4"`, `"TMJ centre"`, `"mouth width"`).
+        what: &'static str,
+    },
     /// The mouth width is not > 0.
     #[error("rig mouth width is {value} mm, must be > 0")]
-    BadMouthWidth { value: f32 },
+    BadMouthWidth {
+        /// The width (mm).
+        value: f32,
+    },
     /// A landmark vertex index (lip pair or corner) is out of range.
     #[error("rig {what} vertex {index} out of range (mesh has {vertices} vertices)")]
     LandmarkOutOfRange {
+        /// Which landmark.
         what: &'static str,
+        /// Vertex index.
         index: u32,
+        /// Number of vertices of the mesh.
         vertices: usize,
     },
     /// A rig vertex index is out of range.
     #[error("rig vertex {entry}: vertex index {index} out of range (mesh has {vertices} vertices)")]
     RigVertexOutOfRange {
+        /// Record number (0-based).
         entry: usize,
+        /// Vertex index.
         index: u32,
+        /// Number of vertices of the mesh.
         vertices: usize,
     },
     /// Rig vertex indices are not strictly increasing.
@@ -245,27 +320,41 @@ pub enum Invalid {
         "rig vertex {entry}: vertex index {index} does not follow {previous} (indices must strictly increase)"
     )]
     RigNotIncreasing {
+        /// Record number (0-based).
         entry: usize,
+        /// Vertex index.
         index: u32,
+        /// Vertex index of the previous record.
         previous: u32,
     },
     /// A rig factor is NaN or outside its range ([0, 1], side [-1, 1]).
     #[error("rig vertex {entry}: {factor} factor {value} is outside [{min}, 1]")]
     RigFactorOutOfRange {
+        /// Record number (0-based).
         entry: usize,
+        /// Which factor.
         factor: &'static str,
+        /// The factor.
         value: f32,
+        /// Lower end of the range (0, or -1 for side).
         min: f32,
     },
     /// A rig vertex has both an upper and a lower factor > 0.
     #[error("rig vertex {entry} (vertex {index}) has both upper and lower factors > 0")]
-    RigBothLips { entry: usize, index: u32 },
+    RigBothLips {
+        /// Record number (0-based).
+        entry: usize,
+        /// Its vertex index.
+        index: u32,
+    },
     /// Metadata parameters are not sorted by key, or a key repeats.
     #[error(
         "metadata parameter {entry} ({key:?}) is not after the previous key (keys must be sorted and unique)"
     )]
     ParamsNotSorted {
+        /// Parameter number.
         entry: usize,
+        /// The key.
         key: alloc::string::String,
     },
 }
@@ -291,40 +380,94 @@ pub enum PackErrorKind {
     BadMagic,
     /// A structure extends past the end of the data.
     #[error("truncated: needs {needed} bytes, {available} available")]
-    Truncated { needed: u64, available: u64 },
+    Truncated {
+        /// Bytes needed.
+        needed: u64,
+        /// Bytes available.
+        available: u64,
+    },
     /// The major version is not 1.
     #[error("unsupported version {major}.{minor} (this reader reads 1.x)")]
-    UnsupportedVersion { major: u16, minor: u16 },
+    UnsupportedVersion {
+        /// Major version found.
+        major: u16,
+        /// Minor version found.
+        minor: u16,
+    },
     /// A reserved field or flag bit is not zero.
     #[error("reserved field is {value:#x}, must be 0")]
-    Reserved { value: u64 },
+    Reserved {
+        /// The value found.
+        value: u64,
+    },
     /// The header's file size differs from the data's length.
     #[error("header says the file is {header} bytes but it is {actual} bytes")]
-    FileSize { header: u64, actual: u64 },
+    FileSize {
+        /// Length the header states.
+        header: u64,
+        /// Actual length.
+        actual: u64,
+    },
     /// The section table does not fit the file.
     #[error("section table of {count} entries does not fit a file of {file_size} bytes")]
-    TableTooLarge { count: u32, file_size: u64 },
+    TableTooLarge {
+        /// The section count.
+        count: u32,
+        /// File length.
+        file_size: u64,
+    },
     /// A stored checksum does not match the bytes.
     #[error("checksum mismatch: stored {stored:#010x}, computed {computed:#010x}")]
-    Checksum { stored: u32, computed: u32 },
+    Checksum {
+        /// Checksum stored in the file.
+        stored: u32,
+        /// Checksum of the bytes found.
+        computed: u32,
+    },
     /// A section offset is not a multiple of 16.
     #[error("offset {offset} is not aligned to 16 bytes")]
-    Misaligned { offset: u64 },
+    Misaligned {
+        /// The offset.
+        offset: u64,
+    },
     /// A section starts before the previous one (or the table) ends.
     #[error("starts at {offset}, overlapping the previous part which ends at {previous_end}")]
-    Overlap { offset: u64, previous_end: u64 },
+    Overlap {
+        /// The offset found.
+        offset: u64,
+        /// End of the previous part.
+        previous_end: u64,
+    },
     /// A section starts after the padded end of the previous one.
     #[error("starts at {offset}, leaving a gap after the previous part (expected {expected})")]
-    Gap { offset: u64, expected: u64 },
+    Gap {
+        /// The offset found.
+        offset: u64,
+        /// The offset expected.
+        expected: u64,
+    },
     /// A section extends past the end of the file.
     #[error("extends to byte {end}, past the end of the file ({file_size} bytes)")]
-    OutOfBounds { end: u64, file_size: u64 },
+    OutOfBounds {
+        /// End of the section.
+        end: u64,
+        /// File length.
+        file_size: u64,
+    },
     /// The file does not end at the padded end of the last section.
     #[error("file is {file_size} bytes, expected {expected} after the last section")]
-    TrailingBytes { file_size: u64, expected: u64 },
+    TrailingBytes {
+        /// File length.
+        file_size: u64,
+        /// Length the sections call for.
+        expected: u64,
+    },
     /// A padding byte is not zero.
     #[error("padding byte is {value:#04x}, must be 0")]
-    NonZeroPadding { value: u8 },
+    NonZeroPadding {
+        /// The byte found.
+        value: u8,
+    },
     /// A section kind appears twice.
     #[error("appears twice in the section table")]
     Duplicate,
@@ -336,25 +479,51 @@ pub enum PackErrorKind {
     Missing,
     /// A section's length does not match its content.
     #[error("length is {actual} bytes, expected {expected}")]
-    Length { expected: u64, actual: u64 },
+    Length {
+        /// Length the content calls for (bytes).
+        expected: u64,
+        /// The section's length (bytes).
+        actual: u64,
+    },
     /// The index width is not the one the vertex count calls for.
     #[error(
         "index width {width} bytes is invalid for {vertices} vertices (2 when <= 65536, else 4)"
     )]
-    IndexWidth { width: u8, vertices: u32 },
+    IndexWidth {
+        /// Index width found (bytes).
+        width: u8,
+        /// The vertex count.
+        vertices: u32,
+    },
     /// The stored bounding box is not the positions' bounding box: on the axis, no vertex has
     /// code 0 (`at_max` false) or 65535 (`at_max` true).
     #[error("bounding box is not tight: no vertex has the {} of axis {axis}", if *at_max { "maximum" } else { "minimum" })]
-    LooseBounds { axis: usize, at_max: bool },
+    LooseBounds {
+        /// Axis (0 x, 1 y, 2 z) of the mesh frame.
+        axis: usize,
+        /// Whether the maximum (true) or the minimum (false) is unmatched.
+        at_max: bool,
+    },
     /// A quantized value is outside its allowed range.
     #[error("{what} value {value} is outside the quantized range")]
-    QuantOutOfRange { what: &'static str, value: i64 },
+    QuantOutOfRange {
+        /// Which quantity.
+        what: &'static str,
+        /// The value found.
+        value: i64,
+    },
     /// A sub-mesh role byte is not a defined role.
     #[error("unknown sub-mesh role {value}")]
-    BadRole { value: u8 },
+    BadRole {
+        /// The role byte.
+        value: u8,
+    },
     /// A string is not valid UTF-8.
     #[error("{what} is not valid UTF-8")]
-    BadUtf8 { what: &'static str },
+    BadUtf8 {
+        /// Which string.
+        what: &'static str,
+    },
     /// The decoded content breaks a rule.
     #[error("{0}")]
     Invalid(Invalid),

@@ -1,9 +1,9 @@
 //! Head pack v1: the binary file the bake writes and the player reads. The byte layout is in
 //! `formats/SPEC.md`; this module is its reference implementation.
 //!
-//! * [`write`]: validates a [`HeadPack`] and encodes it (deterministic; quantizes positions,
+//! * [`write()`]: validates a [`HeadPack`] and encodes it (deterministic; quantizes positions,
 //!   normals and rig factors).
-//! * [`read`]: decodes and validates every byte of a file; never panics, never reads out of
+//! * [`read()`]: decodes and validates every byte of a file; never panics, never reads out of
 //!   bounds, allocates at most about 3 × the input length; errors name the section and offset.
 //! * [`PackView`]: the structurally checked file with each section's bytes in place (sections are
 //!   16-byte aligned for zero-copy use); [`list_sections`] for damaged files.
@@ -56,7 +56,7 @@ pub const SIDE_ERROR: f32 = quant::SNORM16_ERROR;
 
 /// The pack as a reader will see it: `read(&write(pack)?)`, i.e. with positions, normals and
 /// rig factors quantized. Use it to work with exactly the values the player will get without
-/// keeping the bytes. Cost: that of [`write`] plus [`read`].
+/// keeping the bytes. Cost: that of [`write()`] plus [`read()`].
 pub fn quantized(pack: &HeadPack) -> Result<HeadPack, PackWriteError> {
     let bytes: Vec<u8> = write(pack)?;
     // A pack the writer produced always reads back; should that ever fail it is a bug here, and

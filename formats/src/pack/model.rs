@@ -67,10 +67,15 @@ impl Role {
 pub struct SubMesh {
     /// Name from the source file (glTF mesh/node name, OBJ object or group), UTF-8.
     pub name: String,
+    /// What the sub-mesh is (decides how the rig treats it).
     pub role: Role,
+    /// First vertex (index into `Mesh::positions`).
     pub first_vertex: u32,
+    /// Number of vertices.
     pub vertex_count: u32,
+    /// First entry of `Mesh::indices`.
     pub first_index: u32,
+    /// Number of indices (3 per triangle).
     pub index_count: u32,
 }
 
@@ -197,11 +202,15 @@ pub struct Metadata {
 /// A whole head pack, decoded.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct HeadPack {
+    /// The triangle mesh (mesh frame, mesh units).
     pub mesh: Mesh,
+    /// The transform from the mesh frame to the head frame.
     pub frame: HeadFrame,
+    /// The rig (head frame, mm; vertex indices into `mesh`).
     pub rig: Rig,
     /// Optional language table in its binary form (`crate::lang`, described in SPEC.md).
     pub language: Option<Vec<u8>>,
+    /// Provenance (tool, source hash, bake parameters).
     pub meta: Metadata,
 }
 

@@ -317,7 +317,7 @@ pub fn list_sections(bytes: &[u8]) -> Result<Vec<SectionInfo>, PackError> {
 ///
 /// Section contents are not decoded: [`PackView::section`] gives each section's bytes in place
 /// (16-byte aligned relative to the file start) for zero-copy use; [`PackView::decode`] (or
-/// [`read`]) decodes and validates them.
+/// [`read()`]) decodes and validates them.
 #[derive(Clone, Debug)]
 pub struct PackView<'a> {
     bytes: &'a [u8],
