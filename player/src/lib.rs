@@ -1,3 +1,325 @@
-//! visema-player (in progress).
+//! visema-player: the tiny runtime that turns timed phones into a deformed head mesh
+//! (De Martino & Leite, "3D Facial Animation for Mobile Devices", sections 3-7).
+//!
+//! The pipeline, one module per stage, plain data between them:
+//!
+//! | stage | module | in → out |
+//! |---|---|---|
+//! | context | [`context`] | phones → context-dependent visemes (paper tables 1-2) |
+//! | targets | [`targets`] | visemes → timed targets of P1..P4 (mm, head frame) |
+//! | trajectory | [`trajectory`] | targets → cubic Hermite curves (eq. 9) |
+//! | pose | [`pose`] | P1..P4(t) → jaw rotation/translation and lip offsets (eqs. 1-8) |
+//! | deform | [`deform`] | pose + rig → positions and normals in caller buffers |
+//! | stream | [`stream`] | the app-facing API: push phones as they arrive, ask for the pose at t |
+//!
+//! ```text
+//! let player = Player::new(&pack, LanguageTable::builtin("pt-BR")?)?;
+//! let mut stream = player.stream();
+//! stream.push("p", 0.00, 0.08)?; stream.push("a", 0.08, 0.25)?; stream.finish();
+//! let (mut pos, mut nrm) = (player.rest_positions().to_vec(), player.rest_normals().to_vec());
+//! let pose = stream.pose_at(0.1)?;           // Err(NotYet) while context is missing
+//! player.deform(&pose, &mut pos, &mut nrm)?; // mesh frame, every rig vertex rewritten
+//! ```
+//!
+//! `no_std` + `alloc` (the `std` feature adds `std::error::Error` through `core::error`, and
+//! the TOML parser of `visema_formats`). No file IO, no rendering. Deterministic: the same pack,
+//! table and phones give bit-identical buffers (all math is `f32` with `libm`, no hash maps).
+//! Per frame ([`Stream::pose_at`] + [`Player::deform`]) nothing is allocated.
 #![cfg_attr(not(feature = "std"), no_std)]
+#![deny(unsafe_code)]
+#![warn(missing_docs)]
+
 extern crate alloc;
+
+pub mod context;
+pub mod deform;
+pub mod pose;
+pub mod stream;
+pub mod targets;
+pub mod trajectory;
+
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt;
+
+pub use pose::Pose;
+pub use stream::{
+    NotYet, SegmentAt, Stream, StreamError, StreamOptions, TimedViseme, Warning, WarningKind,
+};
+pub use visema_formats::lang::{LangError, LanguageTable};
+
+use visema_formats::pack::HeadPack;
+
+/// The language tags of the tables compiled into the player (from `assets/lang/*.toml`).
+pub const BUILTIN_LANGUAGES: &[&str] = &["pt-BR", "en-US"];
+
+static PT_BR: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/pt-BR.vslt"));
+static EN_US: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/en-US.vslt"));
+
+/// The built-in table for a language tag of [`BUILTIN_LANGUAGES`] (exact, case-sensitive).
+/// Cost: decodes and validates the embedded binary (a few kB).
+pub fn builtin_table(tag: &str) -> Result<LanguageTable, PlayerError> {
+    let bytes = match tag {
+        "pt-BR" => PT_BR,
+        "en-US" => EN_US,
+        _ => return Err(PlayerError::UnknownLanguage(String::from(tag))),
+    };
+    LanguageTable::from_bytes(bytes).map_err(PlayerError::Language)
+}
+
+/// `LanguageTable::builtin("pt-BR")`: the built-in tables as an associated function (bring
+/// this trait into scope; `visema_player::builtin_table` is the same).
+pub trait Builtin: Sized {
+    /// See [`builtin_table`].
+    fn builtin(tag: &str) -> Result<Self, PlayerError>;
+}
+
+impl Builtin for LanguageTable {
+    fn builtin(tag: &str) -> Result<Self, PlayerError> {
+        builtin_table(tag)
+    }
+}
+
+/// Why a [`Player`] could not be built or asked something.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlayerError {
+    /// No built-in table has this tag.
+    UnknownLanguage(String),
+    /// A language table (built in, or carried by the pack) failed to decode or validate.
+    Language(LangError),
+    /// The pack's rig or frame cannot drive the player (what is wrong, in words).
+    Rig(&'static str),
+    /// The rig vertex at this position of `rig.vertices` is invalid.
+    RigVertex {
+        /// Position in `rig.vertices`.
+        position: usize,
+        /// What is wrong.
+        what: &'static str,
+    },
+    /// [`Player::pose_for_viseme`]: the table has no viseme of this name.
+    UnknownViseme(String),
+    /// [`Player::deform`]: the buffers must have one entry per mesh vertex.
+    BufferSize {
+        /// The mesh's vertex count.
+        expected: usize,
+        /// Length of the positions buffer given.
+        positions: usize,
+        /// Length of the normals buffer given.
+        normals: usize,
+    },
+}
+
+impl fmt::Display for PlayerError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PlayerError::UnknownLanguage(t) => {
+                write!(
+                    f,
+                    "no built-in language table {t:?} (built in: {})",
+                    BUILTIN_LANGUAGES.join(", ")
+                )
+            }
+            PlayerError::Language(e) => write!(f, "{e}"),
+            PlayerError::Rig(w) => write!(f, "head pack rig: {w}"),
+            PlayerError::RigVertex { position, what } => {
+                write!(f, "head pack rig vertex #{position}: {what}")
+            }
+            PlayerError::UnknownViseme(n) => write!(f, "the language table has no viseme {n:?}"),
+            PlayerError::BufferSize {
+                expected,
+                positions,
+                normals,
+            } => write!(
+                f,
+                "deform buffers must have {expected} entries (one per mesh vertex), got {positions} positions and {normals} normals"
+            ),
+        }
+    }
+}
+
+impl core::error::Error for PlayerError {}
+
+/// The runtime for one head and one language: built once, then shared by any number of
+/// [`Stream`]s. Holds the scaled viseme targets, the rig in the head frame and a copy of the
+/// rest mesh.
+#[derive(Clone, Debug)]
+pub struct Player {
+    table: LanguageTable,
+    phones: context::PhoneIndex,
+    visemes: Vec<targets::VisemeTargets>,
+    geometry: pose::JawGeometry,
+    rig: deform::DeformRig,
+    rest_positions: Vec<[f32; 3]>,
+    rest_normals: Vec<[f32; 3]>,
+    scale: f32,
+}
+
+impl Player {
+    /// Builds the player for a decoded head pack and a language table. Checks the rig (indices
+    /// in range, factors in [0, 1], finite points, a TMJ away from P3 and P4, a lip pair the
+    /// lips can move, a positive mouth width) and the table ([`LanguageTable::validate`]).
+    /// Scales the table's targets by `rig.mouth_width_mm / table.reference_mouth_width_mm` and
+    /// solves the bilabial closures for this mesh's rest aperture. Cost: O(vertices + table).
+    pub fn new(pack: &HeadPack, table: LanguageTable) -> Result<Player, PlayerError> {
+        table.validate().map_err(PlayerError::Language)?;
+        let rig = deform::DeformRig::new(pack)?;
+        let geometry = pose::JawGeometry::new(&pack.rig)?;
+        let mw = pack.rig.mouth_width_mm;
+        if !(mw.is_finite() && mw > 1.0 && mw < 1000.0) {
+            return Err(PlayerError::Rig(
+                "mouth_width_mm must be a finite width in (1, 1000) mm",
+            ));
+        }
+        let scale = mw / table.reference_mouth_width_mm;
+        let phones = context::PhoneIndex::new(&table);
+        let visemes = targets::build(&table, scale, &geometry, &rig);
+        Ok(Player {
+            table,
+            phones,
+            visemes,
+            geometry,
+            rig,
+            rest_positions: pack.mesh.positions.clone(),
+            rest_normals: pack.mesh.normals.clone(),
+            scale,
+        })
+    }
+
+    /// [`Player::new`] with the table the pack carries, or the built-in `pt-BR` table when it
+    /// carries none.
+    pub fn from_pack(pack: &HeadPack) -> Result<Player, PlayerError> {
+        let table = match &pack.language {
+            Some(bytes) => LanguageTable::from_bytes(bytes).map_err(PlayerError::Language)?,
+            None => builtin_table("pt-BR")?,
+        };
+        Player::new(pack, table)
+    }
+
+    /// The language table in use.
+    pub fn table(&self) -> &LanguageTable {
+        &self.table
+    }
+
+    /// The factor applied to every target: `rig.mouth_width_mm / reference_mouth_width_mm`.
+    pub fn target_scale(&self) -> f32 {
+        self.scale
+    }
+
+    /// A new, empty stream (lenient: unknown phones are warnings).
+    pub fn stream(&self) -> Stream<'_> {
+        Stream::new(self, StreamOptions::default())
+    }
+
+    /// A new, empty stream with options (e.g. strict: unknown phones are errors).
+    pub fn stream_with(&self, options: StreamOptions) -> Stream<'_> {
+        Stream::new(self, options)
+    }
+
+    /// Batch use: a stream with all `(phone, start_s, end_s)` pushed and finished. The same
+    /// as pushing them one by one, so the result is bit-identical to streaming.
+    pub fn batch<I, S>(&self, phones: I, options: StreamOptions) -> Result<Stream<'_>, StreamError>
+    where
+        I: IntoIterator<Item = (S, f64, f64)>,
+        S: AsRef<str>,
+    {
+        let mut s = Stream::new(self, options);
+        for (p, a, b) in phones {
+            s.push(p.as_ref(), a, b)?;
+        }
+        s.finish();
+        Ok(s)
+    }
+
+    /// The static pose of one viseme (its scaled, closure-solved targets through eqs. 1-8 and
+    /// the aperture clamp); [`lang::REST`](visema_formats::lang::REST) gives the rest pose.
+    pub fn pose_for_viseme(&self, name: &str) -> Result<Pose, PlayerError> {
+        if name == visema_formats::lang::REST {
+            return Ok(Pose::REST);
+        }
+        let i = self
+            .table
+            .viseme_index(name)
+            .ok_or_else(|| PlayerError::UnknownViseme(String::from(name)))?;
+        Ok(self.pose_from_displacements(&self.visemes[i as usize].disp))
+    }
+
+    /// The pose for given fiducial displacements from rest (P1..P4, mm, head frame): eqs. 1-8,
+    /// then [`Player::clamp_pose`]. What [`Stream::pose_at`] does with the trajectories' values.
+    pub fn pose_from_displacements(&self, disp: &[[f32; 3]; 4]) -> Pose {
+        let mut p = self.geometry.solve(disp);
+        self.clamp_pose(&mut p);
+        p
+    }
+
+    /// The inner-lip aperture of a pose, mm: the head-frame height of the deformed upper
+    /// `lip_pair` vertex above the deformed lower one (negative = the lips interpenetrate).
+    pub fn aperture_mm(&self, pose: &Pose) -> f32 {
+        self.rig.aperture(pose)
+    }
+
+    /// The aperture at rest, mm (see [`Player::aperture_mm`]).
+    pub fn rest_aperture_mm(&self) -> f32 {
+        self.rig.rest_aperture()
+    }
+
+    /// Keeps the lips from interpenetrating: if the aperture of `pose` is below
+    /// `min(0, rest aperture)`, moves the upper lip up and the lower lip down (equally, in
+    /// `upper.z` and `lower.z`) until it is exactly that. Applied by every pose the player
+    /// returns; [`Player::deform`] does not apply it to hand-made poses. Cost: O(1).
+    pub fn clamp_pose(&self, pose: &mut Pose) {
+        let floor = self.rig.rest_aperture().min(0.0);
+        if self.rig.aperture(pose) < floor {
+            self.rig.set_aperture(pose, floor);
+        }
+    }
+
+    /// Writes the deformed mesh for `pose` into caller buffers, mesh frame and units: every rig
+    /// vertex is computed from the rest copy (so calling this every frame never accumulates)
+    /// and no other vertex is touched. Initialise the buffers once from
+    /// [`rest_positions`](Self::rest_positions) and [`rest_normals`](Self::rest_normals).
+    /// Formula (ARCHITECTURE.md): lip displacement `d` in the rest (jaw) frame, then the jaw
+    /// blended by the jaw weight; normals are rotated by the blended jaw rotation and
+    /// renormalised (the lip displacement does not change them, as with glTF morph targets
+    /// without normal deltas). Cost: O(rig vertices); no allocation.
+    pub fn deform(
+        &self,
+        pose: &Pose,
+        positions: &mut [[f32; 3]],
+        normals: &mut [[f32; 3]],
+    ) -> Result<(), PlayerError> {
+        let n = self.rest_positions.len();
+        if positions.len() != n || normals.len() != n {
+            return Err(PlayerError::BufferSize {
+                expected: n,
+                positions: positions.len(),
+                normals: normals.len(),
+            });
+        }
+        self.rig.deform(pose, positions, normals);
+        Ok(())
+    }
+
+    /// The rest positions (mesh frame, mesh units), one per mesh vertex.
+    pub fn rest_positions(&self) -> &[[f32; 3]] {
+        &self.rest_positions
+    }
+
+    /// The rest normals (mesh frame), one per mesh vertex.
+    pub fn rest_normals(&self) -> &[[f32; 3]] {
+        &self.rest_normals
+    }
+
+    /// The scaled (and, for closures, solved) targets of viseme `index` of the table:
+    /// displacements of P1..P4 from rest, mm, head frame.
+    pub fn viseme_targets(&self, index: u16) -> Option<&[[f32; 3]; 4]> {
+        self.visemes.get(index as usize).map(|v| &v.disp)
+    }
+
+    pub(crate) fn phone_index(&self) -> &context::PhoneIndex {
+        &self.phones
+    }
+
+    pub(crate) fn visemes(&self) -> &[targets::VisemeTargets] {
+        &self.visemes
+    }
+}

@@ -218,14 +218,12 @@ impl LanguageTable {
         if let Some(v) = first_match(c, prev, next) {
             return Some(v);
         }
-        if c.kind == ClassKind::Consonant {
-            if let Some((p, n)) = self.normalise(prev, next) {
-                if (p, n) != (prev, next) {
-                    if let Some(v) = first_match(c, p, n) {
-                        return Some(v);
-                    }
-                }
-            }
+        if c.kind == ClassKind::Consonant
+            && let Some((p, n)) = self.normalise(prev, next)
+            && (p, n) != (prev, next)
+            && let Some(v) = first_match(c, p, n)
+        {
+            return Some(v);
         }
         Some(c.default)
     }

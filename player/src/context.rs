@@ -1,0 +1,223 @@
+//! Stage 1, phones → context-dependent visemes (paper section 4, tables 1-2).
+//!
+//! A phone label becomes a [`Lookup`]: a pause, a phone of a table class, a diphthong (two
+//! vowels of the table, split by [`split_diphthong`]) or unknown. The stream turns the known
+//! ones into [`Unit`]s; the viseme of unit `i` is [`decide`]d from its neighbours:
+//!
+//! * a **consonant** sees the nearest vocalic unit before it (perseveratory context) and after
+//!   it (anticipatory context), searched across up to `max_cluster` consonants (so `p` in
+//!   `pra` sees `a`), never across a pause unit (pauses of `min_pause_s` or more; shorter
+//!   pauses and word boundaries are transparent, as in connected speech);
+//! * a **vowel** or glide sees the units immediately before and after it (`t i t`).
+//!
+//! A neighbour presents its class's `acts_as` (e.g. `e` presents `i`); "none" is a boundary.
+//! The choice itself is [`LanguageTable::decide`] (formats SPEC.md). The next context can be
+//! pending while streaming: [`decide`] says so and the stream waits for more phones.
+
+use alloc::string::String;
+use alloc::vec::Vec;
+
+use visema_formats::lang::{ClassKind, LanguageTable, PAUSE};
+
+/// What a phone label is for the table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Lookup {
+    /// `_` or the empty label.
+    Pause,
+    /// A phone of this class (index into the table's classes).
+    Class(u16),
+    /// A diphthong: two vowel classes (nucleus, offglide).
+    Diphthong(u16, u16),
+    /// Not in the table.
+    Unknown,
+}
+
+/// A sorted phone → class index, built once per player. No hashing: lookups are binary
+/// searches, so the order of anything derived from it is deterministic.
+#[derive(Clone, Debug)]
+pub struct PhoneIndex {
+    sorted: Vec<(String, u16)>,
+}
+
+impl PhoneIndex {
+    /// Indexes every phone of every class. Cost: O(phones log phones).
+    pub fn new(table: &LanguageTable) -> PhoneIndex {
+        let mut sorted: Vec<(String, u16)> = table
+            .classes
+            .iter()
+            .enumerate()
+            .flat_map(|(i, c)| c.phones.iter().map(move |p| (p.clone(), i as u16)))
+            .collect();
+        sorted.sort();
+        PhoneIndex { sorted }
+    }
+
+    /// The class of a single phone. Cost: O(log phones).
+    pub fn class(&self, phone: &str) -> Option<u16> {
+        self.sorted
+            .binary_search_by(|(p, _)| p.as_str().cmp(phone))
+            .ok()
+            .map(|i| self.sorted[i].1)
+    }
+
+    /// What `label` is (see [`Lookup`]).
+    pub fn lookup(&self, table: &LanguageTable, label: &str) -> Lookup {
+        if label.is_empty() || label == PAUSE {
+            return Lookup::Pause;
+        }
+        if let Some(c) = self.class(label) {
+            return Lookup::Class(c);
+        }
+        match split_diphthong(label, |s| self.class(s).filter(|&c| is_vowel(table, c))) {
+            Some((a, b)) => Lookup::Diphthong(a, b),
+            None => Lookup::Unknown,
+        }
+    }
+}
+
+fn is_vowel(table: &LanguageTable, class: u16) -> bool {
+    table
+        .classes
+        .get(class as usize)
+        .is_some_and(|c| c.kind == ClassKind::Vowel)
+}
+
+/// Splits `label` at a char boundary into two parts that `vowel` recognises, preferring the
+/// longest nucleus (`"ɐ̃ʊ̃"` → `ɐ̃` + `ʊ̃`). Returns what `vowel` gave for each part.
+pub fn split_diphthong<F>(label: &str, vowel: F) -> Option<(u16, u16)>
+where
+    F: Fn(&str) -> Option<u16>,
+{
+    label
+        .char_indices()
+        .map(|(i, _)| i)
+        .filter(|&i| i > 0)
+        .rev()
+        .find_map(|i| Some((vowel(label.get(..i)?)?, vowel(label.get(i..)?)?)))
+}
+
+/// One articulatory unit of the phone sequence: a pause (rest) or a phone of a class (a
+/// diphthong gives two).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unit {
+    /// A pause of at least `min_pause_s`: rest pose, and a context boundary.
+    Pause,
+    /// A phone of class `class` (index into the table).
+    Phone {
+        /// The class.
+        class: u16,
+    },
+}
+
+/// A neighbour as the rules see it: `Some(Some(class presented))`, `Some(None)` (boundary), or
+/// `None` while the stream has not received the phones needed yet.
+pub type Neighbour = Option<Option<u16>>;
+
+/// The outcome of [`decide`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Decision {
+    /// The anticipatory context has not arrived yet.
+    Pending,
+    /// A pause: the rest pose.
+    Rest,
+    /// This viseme (index into the table's visemes).
+    Viseme(u16),
+}
+
+fn kind(table: &LanguageTable, class: u16) -> Option<ClassKind> {
+    table.classes.get(class as usize).map(|c| c.kind)
+}
+
+fn presents(table: &LanguageTable, class: u16) -> Option<u16> {
+    table.classes.get(class as usize).map(|c| c.acts_as)
+}
+
+/// The previous neighbour of unit `i` (always known: units arrive in order).
+pub fn prev_neighbour(table: &LanguageTable, units: &[Unit], i: usize) -> Option<u16> {
+    let me = match units.get(i) {
+        Some(Unit::Phone { class }) => *class,
+        _ => return None,
+    };
+    match kind(table, me) {
+        Some(ClassKind::Vowel) => match i.checked_sub(1).and_then(|j| units.get(j)) {
+            Some(Unit::Phone { class }) => presents(table, *class),
+            _ => None,
+        },
+        _ => {
+            let mut crossed = 0usize;
+            for u in units[..i.min(units.len())].iter().rev() {
+                match u {
+                    Unit::Pause => return None,
+                    Unit::Phone { class } => match kind(table, *class) {
+                        Some(ClassKind::Vowel) => return presents(table, *class),
+                        _ => {
+                            crossed += 1;
+                            if crossed > table.max_cluster as usize {
+                                return None;
+                            }
+                        }
+                    },
+                }
+            }
+            None
+        }
+    }
+}
+
+/// The next neighbour of unit `i`; `None` when it lies beyond the units received so far and
+/// `finished` is false.
+pub fn next_neighbour(
+    table: &LanguageTable,
+    units: &[Unit],
+    i: usize,
+    finished: bool,
+) -> Neighbour {
+    let me = match units.get(i) {
+        Some(Unit::Phone { class }) => *class,
+        _ => return Some(None),
+    };
+    let pending = if finished { Some(None) } else { None };
+    match kind(table, me) {
+        Some(ClassKind::Vowel) => match units.get(i + 1) {
+            Some(Unit::Phone { class }) => Some(presents(table, *class)),
+            Some(Unit::Pause) => Some(None),
+            None => pending,
+        },
+        _ => {
+            let mut crossed = 0usize;
+            for u in &units[(i + 1).min(units.len())..] {
+                match u {
+                    Unit::Pause => return Some(None),
+                    Unit::Phone { class } => match kind(table, *class) {
+                        Some(ClassKind::Vowel) => return Some(presents(table, *class)),
+                        _ => {
+                            crossed += 1;
+                            if crossed > table.max_cluster as usize {
+                                return Some(None);
+                            }
+                        }
+                    },
+                }
+            }
+            pending
+        }
+    }
+}
+
+/// The viseme of unit `i`, or [`Decision::Pending`] while its anticipatory context has not
+/// arrived. Cost: O(max_cluster + the class's rules); no allocation.
+pub fn decide(table: &LanguageTable, units: &[Unit], i: usize, finished: bool) -> Decision {
+    match units.get(i) {
+        Some(Unit::Phone { class }) => {
+            let Some(next) = next_neighbour(table, units, i, finished) else {
+                return Decision::Pending;
+            };
+            let prev = prev_neighbour(table, units, i);
+            match table.decide(*class, prev, next) {
+                Some(v) => Decision::Viseme(v),
+                None => Decision::Rest,
+            }
+        }
+        _ => Decision::Rest,
+    }
+}

@@ -1,0 +1,256 @@
+//! Stage 5, pose + rig → deformed positions and normals (paper sections 5-6; the movement
+//! factors are the pack's precomputed ones, as in the paper's mobile version).
+//!
+//! For a rig vertex with rest position `x` (head frame), upper/lower factors `fu`/`fl`, corner
+//! blend `c`, side `s` and jaw weight `w` (ARCHITECTURE.md):
+//!
+//! ```text
+//! K  = (s * corner.x, corner.y, corner.z)                       mirror(corner, side)
+//! d  = fu * lerp(upper, K, c) + fl * lerp(lower, K, c)           lip displacement, rest (jaw) frame
+//! x' = (1 - w)(x + d) + w Jaw(x + d)  =  x + d + w (Jaw(x + d) - (x + d))
+//! n' = normalize(n + w (R n - n))                                normals: the blended jaw rotation
+//! ```
+//!
+//! the order glTF uses (morph targets, then one-joint skinning), so an exported animated glTF
+//! reproduces the player. The displacement is computed in the head frame and mapped to the
+//! mesh frame as a vector, so the rest pose writes the rest buffers bit for bit.
+
+use alloc::vec::Vec;
+use glam::{Mat3, Vec3};
+
+use crate::PlayerError;
+use crate::pose::{JawTransform, Pose};
+use visema_formats::pack::HeadPack;
+
+/// One rig vertex, precomputed for the per-frame loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Vert {
+    index: u32,
+    rest_mesh: Vec3,
+    rest_head: Vec3,
+    normal_mesh: Vec3,
+    normal_head: Vec3,
+    upper: f32,
+    lower: f32,
+    corner: f32,
+    side: f32,
+    jaw: f32,
+}
+
+/// The rig in the form the per-frame loop uses.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DeformRig {
+    verts: Vec<Vert>,
+    /// Head → mesh rotation (transpose of the pack's mesh → head rotation).
+    to_mesh: Mat3,
+    /// Mesh units per millimetre.
+    inv_scale: f32,
+    center: Vec3,
+    /// The lip pair `[upper, lower]` (copies of their rig data; static if not rig vertices).
+    lip: [Vert; 2],
+    rest_aperture: f32,
+}
+
+fn unit(p: f32) -> bool {
+    p.is_finite() && (0.0..=1.0).contains(&p)
+}
+
+impl DeformRig {
+    /// Precomputes head-frame rest positions and normals of the rig vertices and checks the
+    /// rig: indices in range and strictly increasing, factors in [0, 1], side in [-1, 1], a
+    /// proper rotation and positive scale in the frame, and a lip pair the lips can open and
+    /// close (the aperture must respond to `upper.z` and `lower.z`).
+    pub fn new(pack: &HeadPack) -> Result<DeformRig, PlayerError> {
+        let n = pack.mesh.positions.len();
+        if pack.mesh.normals.len() != n {
+            return Err(PlayerError::Rig("the mesh needs one normal per position"));
+        }
+        let f = &pack.frame;
+        if !(f.mm_per_unit.is_finite() && f.mm_per_unit > 0.0) {
+            return Err(PlayerError::Rig(
+                "frame.mm_per_unit must be finite and positive",
+            ));
+        }
+        if !f.origin.iter().all(|c| c.is_finite())
+            || !f.rotation.iter().flatten().all(|c| c.is_finite())
+        {
+            return Err(PlayerError::Rig("frame has non-finite values"));
+        }
+        let to_head = Mat3::from_cols_array_2d(&f.rotation).transpose();
+        let ortho = to_head * to_head.transpose();
+        if !ortho.abs_diff_eq(Mat3::IDENTITY, 1.0e-3)
+            || (to_head.determinant() - 1.0).abs() > 1.0e-3
+        {
+            return Err(PlayerError::Rig("frame.rotation is not a proper rotation"));
+        }
+        let rig = &pack.rig;
+        let center = Vec3::from_array(rig.tmj);
+        let mut verts = Vec::with_capacity(rig.vertices.len());
+        let mut last: Option<u32> = None;
+        for (position, v) in rig.vertices.iter().enumerate() {
+            let bad = |what| PlayerError::RigVertex { position, what };
+            if v.index as usize >= n {
+                return Err(bad("index out of the mesh"));
+            }
+            if last.is_some_and(|l| v.index <= l) {
+                return Err(bad("indices must be strictly increasing"));
+            }
+            last = Some(v.index);
+            if !(unit(v.upper) && unit(v.lower) && unit(v.corner) && unit(v.jaw)) {
+                return Err(bad("a factor is not in [0, 1]"));
+            }
+            if !(v.side.is_finite() && (-1.0..=1.0).contains(&v.side)) {
+                return Err(bad("side is not in [-1, 1]"));
+            }
+            let m = pack.mesh.positions[v.index as usize];
+            let nm = pack.mesh.normals[v.index as usize];
+            if !m.iter().chain(nm.iter()).all(|c| c.is_finite()) {
+                return Err(bad("position or normal is not finite"));
+            }
+            verts.push(Vert {
+                index: v.index,
+                rest_mesh: Vec3::from_array(m),
+                rest_head: Vec3::from_array(f.to_head(m)),
+                normal_mesh: Vec3::from_array(nm),
+                normal_head: to_head * Vec3::from_array(nm),
+                upper: v.upper,
+                lower: v.lower,
+                corner: v.corner,
+                side: v.side,
+                jaw: v.jaw,
+            });
+        }
+        let pair_vert = |index: u32| -> Result<Vert, PlayerError> {
+            let i = index as usize;
+            let m = *pack
+                .mesh
+                .positions
+                .get(i)
+                .ok_or(PlayerError::Rig("lip_pair vertex out of the mesh"))?;
+            if !m.iter().all(|c| c.is_finite()) {
+                return Err(PlayerError::Rig("lip_pair vertex is not finite"));
+            }
+            Ok(match verts.binary_search_by_key(&index, |v| v.index) {
+                Ok(k) => verts[k],
+                Err(_) => Vert {
+                    index,
+                    rest_mesh: Vec3::from_array(m),
+                    rest_head: Vec3::from_array(f.to_head(m)),
+                    normal_mesh: Vec3::Z,
+                    normal_head: Vec3::Z,
+                    upper: 0.0,
+                    lower: 0.0,
+                    corner: 0.0,
+                    side: 0.0,
+                    jaw: 0.0,
+                },
+            })
+        };
+        for c in rig.corners {
+            if c as usize >= n {
+                return Err(PlayerError::Rig("corner vertex out of the mesh"));
+            }
+        }
+        let lip = [pair_vert(rig.lip_pair[0])?, pair_vert(rig.lip_pair[1])?];
+        let rest_aperture = lip[0].rest_head.z - lip[1].rest_head.z;
+        let out = DeformRig {
+            verts,
+            to_mesh: to_head.transpose(),
+            inv_scale: 1.0 / f.mm_per_unit,
+            center,
+            lip,
+            rest_aperture,
+        };
+        if out.aperture_slope(&Pose::REST) < 0.05 {
+            return Err(PlayerError::Rig(
+                "the lip_pair vertices do not follow the lips (their upper/lower factors are ~0): the aperture cannot be controlled",
+            ));
+        }
+        Ok(out)
+    }
+
+    /// The inner-lip aperture at rest, mm.
+    pub fn rest_aperture(&self) -> f32 {
+        self.rest_aperture
+    }
+
+    /// Head-frame displacement of vertex `v` under `pose` (lip, then jaw).
+    #[inline]
+    fn displacement(v: &Vert, pose: &Pose, jaw: &JawTransform) -> Vec3 {
+        let up = Vec3::from_array(pose.upper);
+        let lo = Vec3::from_array(pose.lower);
+        let k = Vec3::new(v.side * pose.corner[0], pose.corner[1], pose.corner[2]);
+        let d = v.upper * (up + v.corner * (k - up)) + v.lower * (lo + v.corner * (k - lo));
+        if v.jaw == 0.0 {
+            d
+        } else {
+            d + v.jaw * jaw.displacement(v.rest_head + d)
+        }
+    }
+
+    /// The aperture (mm) of `pose`: head-frame z of the deformed upper lip-pair vertex minus
+    /// that of the lower one.
+    pub fn aperture(&self, pose: &Pose) -> f32 {
+        let jaw = JawTransform::new(pose, self.center);
+        let u = self.lip[0].rest_head + Self::displacement(&self.lip[0], pose, &jaw);
+        let l = self.lip[1].rest_head + Self::displacement(&self.lip[1], pose, &jaw);
+        u.z - l.z
+    }
+
+    /// d(aperture)/dλ for `upper.z += λ, lower.z -= λ` (the aperture is affine in λ for a
+    /// fixed jaw, so this is exact).
+    fn aperture_slope(&self, pose: &Pose) -> f32 {
+        let jaw = JawTransform::new(pose, self.center);
+        // z-response of a vertex to a unit z displacement d: 1 + w (cos - 1).
+        let g = |v: &Vert, f: f32| f * (1.0 - v.corner) * (1.0 + v.jaw * (jaw.cos - 1.0));
+        let [u, l] = &self.lip;
+        (g(u, u.upper) - g(l, l.upper)) + (g(l, l.lower) - g(u, u.lower))
+    }
+
+    /// Moves `upper.z` up and `lower.z` down by the same amount (or the reverse) so that the
+    /// aperture becomes `target` mm. Does nothing if the lips cannot move the lip pair.
+    pub fn set_aperture(&self, pose: &mut Pose, target: f32) {
+        let slope = self.aperture_slope(pose);
+        if slope.is_nan() || slope.abs() <= 1.0e-3 {
+            return;
+        }
+        let a = self.aperture(pose);
+        let lambda = (target - a) / slope;
+        if lambda.is_finite() {
+            pose.upper[2] += lambda;
+            pose.lower[2] -= lambda;
+        }
+    }
+
+    /// Writes every rig vertex (see the module docs). Buffers are checked by the caller.
+    pub fn deform(&self, pose: &Pose, positions: &mut [[f32; 3]], normals: &mut [[f32; 3]]) {
+        let jaw = JawTransform::new(pose, self.center);
+        let rotates = jaw.sin != 0.0 || jaw.cos != 1.0;
+        for v in &self.verts {
+            let i = v.index as usize;
+            let dh = Self::displacement(v, pose, &jaw);
+            if let Some(p) = positions.get_mut(i) {
+                // An unmoved vertex gets its rest position bit for bit (no -0.0 + 0.0 games).
+                *p = if dh == Vec3::ZERO {
+                    v.rest_mesh.to_array()
+                } else {
+                    (v.rest_mesh + self.to_mesh * dh * self.inv_scale).to_array()
+                };
+            }
+            if let Some(nrm) = normals.get_mut(i) {
+                *nrm = if rotates && v.jaw != 0.0 {
+                    let dn = v.jaw * (jaw.rotate(v.normal_head) - v.normal_head);
+                    let n = v.normal_mesh + self.to_mesh * dn;
+                    let len = libm::sqrtf(n.dot(n));
+                    if len > 1.0e-12 {
+                        (n / len).to_array()
+                    } else {
+                        v.normal_mesh.to_array()
+                    }
+                } else {
+                    v.normal_mesh.to_array()
+                };
+            }
+        }
+    }
+}

@@ -1,0 +1,105 @@
+//! Stage 2, visemes → timed articulatory targets of P1..P4 (paper section 4: "the
+//! articulatory targets established for the segments and the instant of reaching these
+//! targets").
+//!
+//! Per viseme, [`build`] scales the table's displacements (mm, head frame, reference face) by
+//! the head's mouth width over the table's reference width and, for `closure` visemes, solves
+//! the lips' vertical targets so that the inner-lip aperture of *this* mesh is exactly zero at
+//! the target (the mesh may rest with the lips apart or touching). A unit of speech then gives
+//! one target per instant of its viseme ([`Target`]); pauses give rest targets.
+
+use alloc::vec::Vec;
+
+use visema_formats::lang::LanguageTable;
+
+use crate::deform::DeformRig;
+use crate::pose::JawGeometry;
+
+/// The targets of one viseme for one head: displacements from rest of P1..P4 (mm, head frame)
+/// and the instants (fractions of the phone) at which they are reached.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisemeTargets {
+    /// P1..P4 displacements, mm, head frame, scaled to the head (and closure-solved).
+    pub disp: [[f32; 3]; 4],
+    /// Instants as fractions of the phone's duration; `at[..count]` are used.
+    pub at: [f32; 2],
+    /// 1 or 2.
+    pub count: u8,
+}
+
+/// One target on the time line: the fiducials' displacements to reach at `time_s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// Seconds, on the phones' time line.
+    pub time_s: f64,
+    /// P1..P4 displacements from rest, mm, head frame (all zero for rest).
+    pub disp: [[f32; 3]; 4],
+}
+
+/// All-zero displacements: the rest pose.
+pub const REST_DISP: [[f32; 3]; 4] = [[0.0; 3]; 4];
+
+/// The per-head targets of every viseme of `table` (same order). Cost: O(visemes).
+pub fn build(
+    table: &LanguageTable,
+    scale: f32,
+    geometry: &JawGeometry,
+    rig: &DeformRig,
+) -> Vec<VisemeTargets> {
+    table
+        .visemes
+        .iter()
+        .map(|v| {
+            let mut disp = v.targets;
+            for p in disp.iter_mut() {
+                for c in p.iter_mut() {
+                    *c *= scale;
+                }
+            }
+            if v.closure {
+                disp = close_lips(&disp, geometry, rig);
+            }
+            let mut at = [0.0f32; 2];
+            let count = v.at.len().clamp(1, 2);
+            for (k, a) in v.at.iter().take(2).enumerate() {
+                at[k] = *a;
+            }
+            VisemeTargets {
+                disp,
+                at,
+                count: count as u8,
+            }
+        })
+        .collect()
+}
+
+/// The displacements with P1 and P3 moved vertically (equally, in the pose's lip components)
+/// so that the lip pair meets: aperture exactly 0 for the jaw pose the targets give.
+fn close_lips(disp: &[[f32; 3]; 4], geometry: &JawGeometry, rig: &DeformRig) -> [[f32; 3]; 4] {
+    let mut pose = geometry.solve(disp);
+    rig.set_aperture(&mut pose, 0.0);
+    let mut out = *disp;
+    out[0] = pose.upper;
+    out[2] = geometry.lower_lip_displacement(&pose);
+    out
+}
+
+/// The instants (seconds) at which a unit `[start_s, end_s]` reaches its viseme's targets.
+pub fn instants(v: &VisemeTargets, start_s: f64, end_s: f64) -> impl Iterator<Item = f64> + '_ {
+    let d = end_s - start_s;
+    v.at[..v.count as usize]
+        .iter()
+        .map(move |&a| start_s + a as f64 * d)
+}
+
+/// The rest targets of a pause `[start_s, end_s]`: one in the middle when it is shorter than
+/// two eases, else one `ease_s` after its start and one `ease_s` before its end (rest held
+/// between them).
+pub fn pause_instants(start_s: f64, end_s: f64, ease_s: f64) -> ([f64; 2], usize) {
+    let d = end_s - start_s;
+    if d <= 2.0 * ease_s {
+        ([start_s + 0.5 * d, 0.0], 1)
+    } else {
+        ([start_s + ease_s, end_s - ease_s], 2)
+    }
+}

@@ -1,0 +1,91 @@
+//! Stage 3, targets → trajectories of the fiducial points (paper section 7, eq. 9).
+//!
+//! Between two consecutive targets `I` (at `t0`) and `F` (at `t1`), with `u = (t - t0) / (t1 - t0)`:
+//!
+//! ```text
+//! p(u) = I (2u³ - 3u² + 1) + F (-2u³ + 3u²)
+//! ```
+//!
+//! cubic Hermite with zero tangents: the velocity is zero at every target, so each fiducial is
+//! C1-continuous across targets, and `p(0) = I`, `p(1) = F` exactly (the basis values are exact
+//! in floating point). Before the first target and after the last, the curve holds them (the
+//! stream puts rest targets there).
+
+use crate::targets::Target;
+
+/// The Hermite blend weight of `F` at normalised time `u` (clamped to [0, 1]):
+/// `-2u³ + 3u²`; the weight of `I` is `2u³ - 3u² + 1`.
+#[inline]
+pub fn blend(u: f32) -> f32 {
+    let u = u.clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
+/// Eq. 9 for one coordinate.
+#[inline]
+pub fn hermite(i: f32, f: f32, u: f32) -> f32 {
+    let u = u.clamp(0.0, 1.0);
+    let u2 = u * u;
+    let u3 = u2 * u;
+    i * (2.0 * u3 - 3.0 * u2 + 1.0) + f * (-2.0 * u3 + 3.0 * u2)
+}
+
+/// The fiducial displacements at `t_s` between targets `a` (earlier) and `b` (later; its time
+/// strictly greater). Cost: 12 Hermite evaluations.
+pub fn between(a: &Target, b: &Target, t_s: f64) -> [[f32; 3]; 4] {
+    let span = b.time_s - a.time_s;
+    let u = if span > 0.0 {
+        ((t_s - a.time_s) / span) as f32
+    } else {
+        1.0
+    };
+    let mut out = [[0.0f32; 3]; 4];
+    for (k, p) in out.iter_mut().enumerate() {
+        for (c, v) in p.iter_mut().enumerate() {
+            *v = hermite(a.disp[k][c], b.disp[k][c], u);
+        }
+    }
+    out
+}
+
+/// Where `t_s` falls in `targets` (sorted by strictly increasing time): `Before` the first,
+/// `At(k)` exactly on target `k` or between `k` and `k + 1`, or `After` the last.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bracket {
+    /// Earlier than every target (or there are none).
+    Before,
+    /// On target `k` or strictly between `k` and `k + 1`.
+    At(usize),
+    /// Later than the last target.
+    After,
+}
+
+/// Binary search for `t_s`. Cost: O(log targets).
+pub fn bracket(targets: &[Target], t_s: f64) -> Bracket {
+    let k = targets.partition_point(|x| x.time_s <= t_s);
+    if k == 0 {
+        Bracket::Before
+    } else if k == targets.len() {
+        if targets[k - 1].time_s == t_s {
+            Bracket::At(k - 1)
+        } else {
+            Bracket::After
+        }
+    } else {
+        Bracket::At(k - 1)
+    }
+}
+
+/// The trajectories' value at `t_s` when `targets` are complete around it: `None` if `t_s`
+/// is after the last target (the caller decides: rest if finished, else not yet known).
+/// Before the first target the first target's value is held.
+pub fn eval(targets: &[Target], t_s: f64) -> Option<[[f32; 3]; 4]> {
+    match bracket(targets, t_s) {
+        Bracket::Before => targets.first().map(|t| t.disp),
+        Bracket::After => None,
+        Bracket::At(k) => match targets.get(k + 1) {
+            Some(b) => Some(between(&targets[k], b, t_s)),
+            None => Some(targets[k].disp),
+        },
+    }
+}
