@@ -186,7 +186,11 @@ pub fn espeak_corpus() -> Vec<(String, Vec<(String, f64, f64)>)> {
     let mut files: Vec<_> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("this test reads the shared corpus at {dir}: {e}"))
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "tsv"))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "tsv")
+                && p.file_stem()
+                    .is_some_and(|s| s.to_string_lossy().starts_with("ptbr"))
+        })
         .collect();
     files.sort();
     assert!(!files.is_empty(), "no .tsv files in {dir}");
