@@ -296,3 +296,15 @@ fn formats_are_detected_from_content_and_extension() {
     let e = transcript::read(&tsv, &o).expect_err("tsv as htk");
     assert_eq!(e.line(), Some(1), "{e}");
 }
+
+#[test]
+fn every_corpus_transcription_round_trips_through_json() {
+    for &(rel, tier, ..) in PINNED {
+        let t = read(rel, tier).unwrap_or_else(|e| panic!("{rel}: {e}"));
+        let json = t.to_json();
+        let back = transcript::read(json.as_bytes(), &ReadOptions::new("rt.json"))
+            .unwrap_or_else(|e| panic!("{rel}: {e}"));
+        assert_eq!(back, t, "{rel}");
+        assert_eq!(back.to_json(), json, "{rel}: writing is deterministic");
+    }
+}
