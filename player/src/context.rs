@@ -68,11 +68,43 @@ impl PhoneIndex {
         if let Some(c) = self.class(label) {
             return Lookup::Class(c);
         }
-        match split_diphthong(label, |s| self.class(s).filter(|&c| is_vowel(table, c))) {
-            Some((a, b)) => Lookup::Diphthong(a, b),
-            None => Lookup::Unknown,
+        if let Some(d) = split_diphthong(label, |s| self.class(s).filter(|&c| is_vowel(table, c))) {
+            return Lookup::Diphthong(d.0, d.1);
+        }
+        // Not NFC (e.g. espeak-ng writes `u` + U+0303): compose the nasal vowels and retry.
+        if label.contains('\u{303}') {
+            let composed = compose_tilde(label);
+            if composed != label {
+                return self.lookup(table, &composed);
+            }
+        }
+        Lookup::Unknown
+    }
+}
+
+/// `a i e o u` + U+0303 → the precomposed letters (NFC), the only compositions the phone
+/// inventory needs. Allocates; used only for labels that are not found as they are.
+fn compose_tilde(label: &str) -> String {
+    let mut out = String::with_capacity(label.len());
+    let mut chars = label.chars().peekable();
+    while let Some(c) = chars.next() {
+        let pre = match c {
+            'a' => Some('ã'),
+            'i' => Some('ĩ'),
+            'e' => Some('ẽ'),
+            'o' => Some('õ'),
+            'u' => Some('ũ'),
+            _ => None,
+        };
+        match (pre, chars.peek()) {
+            (Some(p), Some('\u{303}')) => {
+                out.push(p);
+                chars.next();
+            }
+            _ => out.push(c),
         }
     }
+    out
 }
 
 fn is_vowel(table: &LanguageTable, class: u16) -> bool {
