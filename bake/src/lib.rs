@@ -1,2 +1,633 @@
 //! visema-bake: head mesh in, head pack out.
+//!
+//! The bake does offline what the paper's mobile player could not afford at run time (paper
+//! §6): it finds the mouth and the fiducial points on a head mesh and precomputes, per vertex,
+//! the lip-region factors, the corner blend and the jaw weight that the player's deformation
+//! reads (`ARCHITECTURE.md`, visema-player).
+//!
+//! ## Stages (one module each, plain data between them)
+//! [`load`] → [`frame`] → [`landmarks`] (with [`surface`] ray casts) → [`mouthline`] →
+//! [`regions`] (with [`topology`]) → [`jaw`] → [`pack`] → [`preview`] / [`report`].
+//!
+//! ## API
+//! ```no_run
+//! use visema_bake::{BakeOptions, bake_file};
+//! let out = bake_file(std::path::Path::new("head.glb"), &BakeOptions::default())?;
+//! std::fs::write("head.vpk", &out.bytes)?;
+//! println!("{} rig vertices", out.pack.rig.vertices.len());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//! * [`load_mesh_file`] / [`load_mesh_bytes`]: a [`SourceMesh`] (mesh frame, mesh unit).
+//! * [`bake`] / [`bake_with_progress`]: a [`SourceMesh`] and [`BakeOptions`] to a [`BakeOutput`]
+//!   (the [`HeadPack`](visema_formats::pack::HeadPack) value, its bytes, and the [`Report`]).
+//! * [`preview::render`]: the check image (PNG bytes) of a pack.
+//!
+//! Every failure is a [`BakeError`] whose message is one line naming the file. The output is
+//! byte-identical across runs and thread counts (`RAYON_NUM_THREADS`).
+//!
+//! Cost: O(n log n) in the vertex and triangle count (BVH build, weld sort, Dijkstra over the
+//! mouth's neighbourhood), plus a fixed number of ray casts (about 2e5).
+
+pub mod error;
+pub mod frame;
 pub mod headgen;
+pub mod jaw;
+pub mod landmarks;
+pub mod load;
+pub mod mouthline;
+pub mod pack;
+pub mod preview;
+pub mod regions;
+pub mod report;
+pub mod surface;
+pub mod topology;
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::Vec3;
+use rayon::prelude::*;
+use visema_formats::pack::{HeadFrame, HeadPack, Rig, Role};
+
+pub use error::BakeError;
+pub use frame::{Axis, Unit};
+pub use landmarks::LandmarksFile;
+pub use load::{MeshFormat, SourceMesh, load_mesh_bytes, load_mesh_file};
+pub use report::Report;
+
+/// Options of a bake. `Default` is: unit inferred (OBJ) or metres (glTF), `+y` up, `+z`
+/// forward, roles guessed from names, landmarks detected, gap-filling joining triangles dropped.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BakeOptions {
+    /// Mesh unit (overrides inference and glTF's metres).
+    pub unit: Option<Unit>,
+    /// Mesh up axis (default `+y`).
+    pub up: Option<Axis>,
+    /// Mesh forward axis, where the face looks (default `+z`).
+    pub forward: Option<Axis>,
+    /// Role overrides: part name (exact, or case-insensitive) and its role.
+    pub roles: Vec<(String, Role)>,
+    /// Landmarks given by the user (mesh coordinates); the missing ones are detected.
+    pub landmarks: Option<LandmarksFile>,
+    /// Name of the landmarks file, for errors.
+    pub landmarks_name: Option<String>,
+    /// Keep the joining triangles that fill the gap between the lips (they then stretch when
+    /// the mouth opens) instead of dropping them.
+    pub keep_joining: bool,
+}
+
+/// Everything a bake produces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakeOutput {
+    /// The pack value (before quantization).
+    pub pack: HeadPack,
+    /// The pack's bytes, as written to the `.vpk` file.
+    pub bytes: Vec<u8>,
+    /// What was found, with timings.
+    pub report: Report,
+}
+
+/// Loads and bakes a mesh file (the load time goes into the report).
+pub fn bake_file(path: &Path, opts: &BakeOptions) -> Result<BakeOutput, BakeError> {
+    bake_file_with_progress(path, opts, &mut |_| {})
+}
+
+/// [`bake_file`] with progress messages for the long stages.
+pub fn bake_file_with_progress(
+    path: &Path,
+    opts: &BakeOptions,
+    progress: &mut dyn FnMut(&str),
+) -> Result<BakeOutput, BakeError> {
+    let t = Instant::now();
+    progress(&format!("loading {}", path.display()));
+    let src = load_mesh_file(path)?;
+    let load_ms = ms(t);
+    let mut out = bake_with_progress(&src, opts, progress)?;
+    out.report.stages.insert(
+        0,
+        report::StageTime {
+            stage: "load".to_string(),
+            ms: load_ms,
+        },
+    );
+    Ok(out)
+}
+
+/// Bakes a loaded mesh.
+pub fn bake(src: &SourceMesh, opts: &BakeOptions) -> Result<BakeOutput, BakeError> {
+    bake_with_progress(src, opts, &mut |_| {})
+}
+
+fn ms(t: Instant) -> f64 {
+    (t.elapsed().as_secs_f64() * 1e6).round() / 1e3
+}
+
+struct Timer {
+    stages: Vec<report::StageTime>,
+    t: Instant,
+}
+
+impl Timer {
+    fn lap(&mut self, stage: &str) {
+        self.stages.push(report::StageTime {
+            stage: stage.to_string(),
+            ms: ms(self.t),
+        });
+        self.t = Instant::now();
+    }
+}
+
+/// Bakes a loaded mesh, calling `progress` with one line before each long stage.
+pub fn bake_with_progress(
+    src: &SourceMesh,
+    opts: &BakeOptions,
+    progress: &mut dyn FnMut(&str),
+) -> Result<BakeOutput, BakeError> {
+    let file = src.name.as_str();
+    let mut timer = Timer {
+        stages: Vec::new(),
+        t: Instant::now(),
+    };
+    let mut warnings = src.warnings.clone();
+
+    // Roles.
+    let mut parts = src.parts.clone();
+    let mut role_source: Vec<&'static str> = parts
+        .iter()
+        .map(|p| {
+            if p.role == Role::Skin {
+                "default"
+            } else {
+                "name"
+            }
+        })
+        .collect();
+    for (name, role) in &opts.roles {
+        let hits: Vec<usize> = parts
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.name == *name)
+            .map(|(k, _)| k)
+            .collect();
+        let hits = if hits.is_empty() {
+            parts
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| p.name.eq_ignore_ascii_case(name))
+                .map(|(k, _)| k)
+                .collect()
+        } else {
+            hits
+        };
+        if hits.is_empty() {
+            let names: Vec<&str> = parts.iter().map(|p| p.name.as_str()).collect();
+            return Err(BakeError::Option {
+                file: file.to_string(),
+                reason: format!(
+                    "--role: no part named {name:?} (parts: {})",
+                    names.join(", ")
+                ),
+            });
+        }
+        for k in hits {
+            parts[k].role = *role;
+            parts[k].teeth_side_unknown = false;
+            role_source[k] = "override";
+        }
+    }
+    if !parts.iter().any(|p| p.role == Role::Skin) {
+        let Some(k) = (0..parts.len()).max_by_key(|&k| (parts[k].index_count, usize::MAX - k))
+        else {
+            return Err(BakeError::NoTriangles {
+                file: file.to_string(),
+            });
+        };
+        warnings.push(format!(
+            "no part looks like skin; using the largest part {:?} as the skin",
+            parts[k].name
+        ));
+        parts[k].role = Role::Skin;
+        role_source[k] = "largest part";
+    }
+    let skin_tris: Vec<u32> = parts
+        .iter()
+        .filter(|p| p.role == Role::Skin)
+        .flat_map(|p| {
+            let t0 = p.first_index / 3;
+            t0..t0 + p.index_count / 3
+        })
+        .collect();
+    let mut skin_vertex = vec![false; src.positions.len()];
+    for p in parts.iter().filter(|p| p.role == Role::Skin) {
+        for v in p.first_vertex..p.first_vertex + p.vertex_count {
+            skin_vertex[v as usize] = true;
+        }
+    }
+    let skin_list: Vec<u32> = (0..src.positions.len() as u32)
+        .filter(|&v| skin_vertex[v as usize])
+        .collect();
+
+    // Frame.
+    let fc = frame::choose(
+        file,
+        &src.positions,
+        &skin_list,
+        src.format.is_gltf(),
+        opts.unit,
+        opts.up,
+        opts.forward,
+    )?;
+    warnings.extend(fc.warnings.iter().cloned());
+    let work = frame::to_working(&fc, &src.positions);
+    timer.lap("frame");
+
+    // Surface.
+    progress(&format!(
+        "building the BVH of {} skin triangles",
+        skin_tris.len()
+    ));
+    let surface = surface::Surface::build(&work, &src.indices, skin_tris.clone());
+    if surface.is_empty() {
+        return Err(BakeError::NoTriangles {
+            file: file.to_string(),
+        });
+    }
+    timer.lap("bvh");
+
+    // Landmarks (all but P2).
+    progress("finding the landmarks");
+    let lfile = opts.landmarks_name.as_deref().unwrap_or(file);
+    let found = landmarks::find(file, &surface, &fc, opts.landmarks.as_ref()).map_err(|e| {
+        // Errors about given landmarks name the landmarks file.
+        match e {
+            BakeError::Landmark { name, reason, .. } if opts.landmarks.is_some() => {
+                BakeError::Landmark {
+                    file: lfile.to_string(),
+                    name,
+                    reason,
+                }
+            }
+            other => other,
+        }
+    })?;
+    timer.lap("landmarks");
+
+    // Mouth line.
+    progress("tracing the mouth line");
+    let line = mouthline::trace(&surface, &found.seed()).map_err(|reason| BakeError::NoMouth {
+        file: file.to_string(),
+        reason: format!("{reason}; check --up/--forward, or give p1, p2, p3 in a landmarks file"),
+    })?;
+    warnings.extend(line.warnings.iter().cloned());
+    timer.lap("mouthline");
+
+    progress("welding and linking the mesh");
+    let topo = topology::Topology::build(&work, &src.indices, &skin_tris);
+    timer.lap("topology");
+    let seam_eps = 0.1 * (found.p1.point.z - found.p3.point.z).abs().max(1.0) / 2.0;
+    let cut = mouthline::cut(&line, &topo, &src.indices, &skin_tris, seam_eps);
+    if cut.seam_vertices > 0 {
+        warnings.push(format!(
+            "the lips share {} vertices along the mouth line (closed seam): the triangles there will stretch when the mouth opens",
+            cut.seam_vertices
+        ));
+    }
+    let mut skin_weld = vec![false; topo.count];
+    for &v in &skin_list {
+        skin_weld[topo.weld[v as usize] as usize] = true;
+    }
+
+    // Teeth whose names do not say which.
+    for (k, p) in parts.iter_mut().enumerate() {
+        if !p.teeth_side_unknown || role_source[k] == "override" {
+            continue;
+        }
+        let n = p.vertex_count.max(1) as f32;
+        let c = (p.first_vertex..p.first_vertex + p.vertex_count)
+            .map(|v| work[v as usize])
+            .fold(Vec3::ZERO, |a, b| a + b)
+            / n;
+        p.role = if c.z >= line.z_at(c.x) {
+            Role::UpperTeeth
+        } else {
+            Role::LowerTeeth
+        };
+        role_source[k] = "position";
+    }
+
+    // Lip pair, corners, origin.
+    let q = Vec3::new(line.x_mid, found.midline.level, line.z_at(line.x_mid));
+    let near_mid = (0.15 * line.half_width).max(1.0);
+    let pick = |above: bool| -> Option<u32> {
+        let cand = |strict: bool| {
+            skin_list
+                .iter()
+                .copied()
+                .filter(|&v| {
+                    let p = work[v as usize];
+                    let (d, inside) = mouthline::side_of(&line, cut.depth_mm, p);
+                    let side_ok = if above { d > 0.0 } else { d < 0.0 };
+                    side_ok && (!strict || (inside && (p.x - line.x_mid).abs() <= near_mid))
+                })
+                .min_by(|&a, &b| {
+                    let da = work[a as usize].distance_squared(q);
+                    let db = work[b as usize].distance_squared(q);
+                    da.total_cmp(&db).then(a.cmp(&b))
+                })
+        };
+        cand(true).or_else(|| cand(false))
+    };
+    let (Some(lip_up), Some(lip_dn)) = (pick(true), pick(false)) else {
+        return Err(BakeError::NoMouth {
+            file: file.to_string(),
+            reason: "no skin vertex on one side of the mouth line".to_string(),
+        });
+    };
+    let nearest = |target: Vec3| -> u32 {
+        skin_list
+            .iter()
+            .copied()
+            .min_by(|&a, &b| {
+                let da = work[a as usize].distance_squared(target);
+                let db = work[b as usize].distance_squared(target);
+                da.total_cmp(&db).then(a.cmp(&b))
+            })
+            .unwrap_or(0)
+    };
+    let (l, r) = (line.left(), line.right());
+    let (corner_l, corner_r, p2) = match &found.p2_file {
+        Some(p2) => {
+            let mirror = Vec3::new(2.0 * line.x_mid - p2.point.x, p2.point.y, p2.point.z);
+            let (a, b) = (nearest(mirror), nearest(p2.point));
+            if p2.point.x < line.x_mid {
+                return Err(BakeError::Landmark {
+                    file: lfile.to_string(),
+                    name: "p2",
+                    reason: "it is on the subject's left; p2 is the right (+x head frame) corner"
+                        .to_string(),
+                });
+            }
+            (a, b, p2.clone())
+        }
+        None => {
+            let a = nearest(Vec3::new(l.x, l.y, l.z));
+            let b = nearest(Vec3::new(r.x, r.y, r.z));
+            (
+                a,
+                b,
+                landmarks::Landmark {
+                    name: "p2",
+                    point: work[b as usize],
+                    method:
+                        "detected: right end of the mouth line, snapped to the nearest skin vertex"
+                            .to_string(),
+                },
+            )
+        }
+    };
+    if (p2.point.x - line.x_mid).abs() < 3.0 {
+        return Err(BakeError::Landmark {
+            file: file.to_string(),
+            name: "p2",
+            reason: "the mouth corner is on the midline".to_string(),
+        });
+    }
+    let (pu, pl) = (work[lip_up as usize], work[lip_dn as usize]);
+    let origin = Vec3::new(line.x_mid, 0.5 * (pu.y + pl.y), 0.5 * (pu.z + pl.z));
+    let measures = regions::MouthMeasures {
+        half_width: line.half_width.max((p2.point.x - line.x_mid).abs()),
+        h_up: (found.p1.point.z - origin.z).max(0.5),
+        h_down: (origin.z - found.p3.point.z).max(0.5),
+        corner_depth: origin.y - p2.point.y,
+        subnasale: found.midline.z_subnasale.map(|z| z - origin.z),
+        sulcus: found.midline.z_sulcus.map(|z| origin.z - z),
+        nose: found
+            .midline
+            .nose_tip
+            .map(|t| t.z - origin.z)
+            .filter(|&d| d > 5.0),
+        chin: (origin.z - found.p4.point.z).max(1.0),
+    };
+    let spheroids = regions::Spheroids::size(&measures);
+
+    // Regions.
+    progress("computing the lip regions");
+    let w = |v: u32| topo.weld[v as usize];
+    let upper_seeds = [w(lip_up), w(nearest(found.p1.point))];
+    let lower_seeds = [w(lip_dn), w(nearest(found.p3.point))];
+    if upper_seeds.iter().any(|s| lower_seeds.contains(s)) {
+        return Err(BakeError::NoMouth {
+            file: file.to_string(),
+            reason: "the upper and lower lip landmarks are the same vertex".to_string(),
+        });
+    }
+    let reg = regions::compute(
+        &topo,
+        &skin_weld,
+        &line,
+        cut.depth_mm,
+        origin,
+        spheroids,
+        &upper_seeds,
+        &lower_seeds,
+    );
+    timer.lap("regions");
+
+    // Jaw.
+    let jaw_model = jaw::JawModel::new(
+        found.tmj.point,
+        p2.point,
+        found.p4.point,
+        origin,
+        &spheroids,
+    );
+    let n = src.positions.len();
+    let part_of = |v: usize| -> usize {
+        parts
+            .partition_point(|p| p.first_vertex as usize <= v)
+            .saturating_sub(1)
+    };
+    let per_vertex: Vec<(f32, f32, f32, f32, f32)> = (0..n)
+        .into_par_iter()
+        .map(|v| {
+            let p = work[v];
+            let dx = p.x - origin.x;
+            let (corner, side) = (spheroids.corner(dx), spheroids.side(dx));
+            let role = parts[part_of(v)].role;
+            match role {
+                Role::Skin => {
+                    let wv = topo.weld[v] as usize;
+                    let lip = reg.lip[wv];
+                    let f = reg.factor[wv];
+                    let (u, l) = match lip {
+                        regions::Lip::Upper => (f, 0.0),
+                        regions::Lip::Lower => (0.0, f),
+                        regions::Lip::None => (0.0, 0.0),
+                    };
+                    (u, l, corner, side, jaw_model.skin(p, lip))
+                }
+                Role::LowerTeeth | Role::Tongue => (0.0, 0.0, corner, side, 1.0),
+                _ => (0.0, 0.0, corner, side, 0.0),
+            }
+        })
+        .collect();
+    let verts = pack::VertexRig {
+        upper: per_vertex.iter().map(|t| t.0).collect(),
+        lower: per_vertex.iter().map(|t| t.1).collect(),
+        corner: per_vertex.iter().map(|t| t.2).collect(),
+        side: per_vertex.iter().map(|t| t.3).collect(),
+        jaw: per_vertex.iter().map(|t| t.4).collect(),
+    };
+    timer.lap("jaw");
+
+    // Pack.
+    progress("writing the pack");
+    let origin_mesh = fc.to_mesh(origin);
+    let rot = fc.rotation;
+    let head_frame = HeadFrame {
+        rotation: [
+            rot.row(0).to_array(),
+            rot.row(1).to_array(),
+            rot.row(2).to_array(),
+        ],
+        origin: origin_mesh.to_array(),
+        mm_per_unit: fc.mm_per_unit,
+    };
+    let head = |p: Vec3| (p - origin).to_array();
+    let rig = Rig {
+        p1: head(found.p1.point),
+        p2: head(p2.point),
+        p3: head(found.p3.point),
+        p4: head(found.p4.point),
+        tmj: head(found.tmj.point),
+        lip_pair: [lip_up, lip_dn],
+        corners: [corner_l, corner_r],
+        mouth_width_mm: work[corner_l as usize]
+            .distance(work[corner_r as usize])
+            .max(0.1),
+        vertices: Vec::new(),
+    };
+    let dropped: Vec<u32> = if opts.keep_joining {
+        Vec::new()
+    } else {
+        cut.fill.clone()
+    };
+    let mesh = pack::mesh(src, &parts, &dropped);
+    let mut params = vec![
+        ("unit".to_string(), fc.unit.name().to_string()),
+        (
+            "up".to_string(),
+            opts.up.unwrap_or(Axis::PosY).name().to_string(),
+        ),
+        (
+            "forward".to_string(),
+            opts.forward.unwrap_or(Axis::PosZ).name().to_string(),
+        ),
+        ("mouth".to_string(), cut.kind.name().to_string()),
+        ("dropped_triangles".to_string(), dropped.len().to_string()),
+        (
+            "landmarks".to_string(),
+            if opts.landmarks.is_some() {
+                "file"
+            } else {
+                "detected"
+            }
+            .to_string(),
+        ),
+    ];
+    for (k, p) in parts.iter().enumerate() {
+        if role_source[k] == "override" {
+            params.push((format!("role.{}", p.name), p.role.name().to_string()));
+        }
+    }
+    let head_pack = pack::assemble(mesh, head_frame, rig, &verts, src, params);
+    let bytes = pack::encode(file, &head_pack)?;
+    timer.lap("pack");
+
+    // Report.
+    let to_mesh = |p: Vec3| fc.to_mesh(p).to_array();
+    let lm = |l: &landmarks::Landmark| report::LandmarkReport {
+        mesh: to_mesh(l.point),
+        head_mm: head(l.point),
+        method: l.method.clone(),
+    };
+    let rv = &head_pack.rig.vertices;
+    let counts = report::Counts {
+        vertices: n,
+        triangles: src.triangle_count(),
+        triangles_written: head_pack.mesh.indices.len() / 3,
+        welded_vertices: topo.count,
+        upper_vertices: rv.iter().filter(|v| v.upper > 0.0).count(),
+        lower_vertices: rv.iter().filter(|v| v.lower > 0.0).count(),
+        jaw_vertices: rv.iter().filter(|v| v.jaw > 0.0).count(),
+        jaw_rigid_vertices: rv.iter().filter(|v| v.jaw >= 1.0).count(),
+        rig_vertices: rv.len(),
+        labelled_by_position: reg.by_position,
+    };
+    let mut line_pts = Vec::new();
+    let mut last_x = f32::NEG_INFINITY;
+    for (k, p) in line.points.iter().enumerate() {
+        if p.x - last_x >= 2.0 || k + 1 == line.points.len() {
+            line_pts.push(head(Vec3::new(p.x, p.y, p.z)));
+            last_x = p.x;
+        }
+    }
+    let report = Report {
+        tool: head_pack.meta.tool.clone(),
+        mesh: file.to_string(),
+        mesh_sha256: src.sha256.iter().map(|b| format!("{b:02x}")).collect(),
+        unit: fc.unit.name().to_string(),
+        unit_inferred: fc.unit_inferred,
+        mm_per_unit: fc.mm_per_unit,
+        up: opts.up.unwrap_or(Axis::PosY).name().to_string(),
+        forward: opts.forward.unwrap_or(Axis::PosZ).name().to_string(),
+        head_height_mm: fc.head_height_mm,
+        counts,
+        parts: parts
+            .iter()
+            .enumerate()
+            .map(|(k, p)| report::PartReport {
+                name: p.name.clone(),
+                role: p.role.name().to_string(),
+                role_source: role_source[k].to_string(),
+                vertices: p.vertex_count,
+                triangles: p.index_count / 3,
+            })
+            .collect(),
+        landmarks: report::Landmarks {
+            p1: lm(&found.p1),
+            p2: lm(&p2),
+            p3: lm(&found.p3),
+            p4: lm(&found.p4),
+            tmj: lm(&found.tmj),
+        },
+        mouth: report::MouthReport {
+            kind: cut.kind.name().to_string(),
+            line_length_mm: line.length_mm,
+            width_mm: head_pack.rig.mouth_width_mm,
+            line_head_mm: line_pts,
+            corner_vertices: [corner_l, corner_r],
+            lip_pair: [lip_up, lip_dn],
+            joining_triangles: cut.joining.len(),
+            joining_triangle_ids: cut.joining.iter().take(2000).copied().collect(),
+            gap_fill_triangles: cut.fill.len(),
+            dropped_triangles: dropped.len(),
+            seam_vertices: cut.seam_vertices,
+        },
+        regions: report::RegionReport {
+            lateral_mm: spheroids.a,
+            forward_front_mm: spheroids.b_front,
+            forward_back_mm: spheroids.b_back,
+            upper_vertical_mm: spheroids.c_up,
+            lower_vertical_mm: spheroids.c_down,
+            kappa_per_mm: spheroids.kappa,
+        },
+        stages: timer.stages,
+        warnings,
+    };
+    Ok(BakeOutput {
+        pack: head_pack,
+        bytes,
+        report,
+    })
+}

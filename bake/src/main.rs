@@ -1,1 +1,240 @@
-fn main() {}
+//! `visema-bake MESH -o PACK [--landmarks L.json] [--preview P.png] [--report R.json]`
+//!
+//! Bakes a head mesh (.glb, .gltf, .obj) into a visema head pack. On failure prints one line
+//! naming the file and the cause, exits with status 1 and writes nothing (all outputs are
+//! written to temporary files in their directories and renamed only when all are ready).
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Parser;
+use visema_bake::{Axis, BakeError, BakeOptions, LandmarksFile, Unit, preview};
+use visema_formats::pack::Role;
+
+/// Bake a head mesh (glTF or OBJ) into a visema head pack.
+#[derive(Parser, Debug)]
+#[command(name = "visema-bake", version, about)]
+struct Cli {
+    /// Head mesh: .glb, .gltf (external buffers next to it) or .obj.
+    mesh: PathBuf,
+    /// Output head pack.
+    #[arg(short = 'o', long = "output", value_name = "PACK")]
+    output: PathBuf,
+    /// Landmarks JSON in mesh coordinates: {"p1":[x,y,z],"p2":..,"p3":..,"p4":..,"tmj":..,
+    /// "unit":"cm"}; any subset, the rest is detected.
+    #[arg(long, value_name = "LANDMARKS.json")]
+    landmarks: Option<PathBuf>,
+    /// Write a check image (front and side views of the regions, jaw weight and landmarks).
+    #[arg(long, value_name = "PREVIEW.png")]
+    preview: Option<PathBuf>,
+    /// Write a JSON report (counts, landmarks, mouth line, timings, warnings).
+    #[arg(long, value_name = "REPORT.json")]
+    report: Option<PathBuf>,
+    /// Mesh unit: m, dm, cm or mm (default: metres for glTF, inferred from the size for OBJ).
+    #[arg(long, value_name = "UNIT")]
+    unit: Option<String>,
+    /// Mesh up axis: +x, -x, +y, -y, +z, -z (default +y).
+    #[arg(long, value_name = "AXIS", allow_hyphen_values = true)]
+    up: Option<String>,
+    /// Mesh forward axis, where the face looks (default +z).
+    #[arg(long, value_name = "AXIS", allow_hyphen_values = true)]
+    forward: Option<String>,
+    /// Override a part's role: NAME=ROLE with ROLE one of skin, upper-teeth, lower-teeth,
+    /// tongue, eyes, other (repeatable).
+    #[arg(long = "role", value_name = "NAME=ROLE")]
+    roles: Vec<String>,
+    /// Keep the triangles that fill the gap between the lips (default: drop them).
+    #[arg(long)]
+    keep_joining: bool,
+    /// No progress lines on stderr.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+fn parse_role(s: &str) -> Option<Role> {
+    Role::ALL
+        .into_iter()
+        .find(|r| r.name() == s.trim().to_ascii_lowercase())
+}
+
+fn option_err(file: &Path, reason: String) -> BakeError {
+    BakeError::Option {
+        file: file.display().to_string(),
+        reason,
+    }
+}
+
+fn options(cli: &Cli) -> Result<BakeOptions, BakeError> {
+    let mut opts = BakeOptions {
+        keep_joining: cli.keep_joining,
+        ..BakeOptions::default()
+    };
+    if let Some(u) = &cli.unit {
+        opts.unit =
+            Some(Unit::parse(u).ok_or_else(|| {
+                option_err(&cli.mesh, format!("--unit {u:?}: use m, dm, cm or mm"))
+            })?);
+    }
+    for (flag, val, slot) in [
+        ("--up", &cli.up, &mut opts.up),
+        ("--forward", &cli.forward, &mut opts.forward),
+    ] {
+        if let Some(v) = val {
+            *slot = Some(Axis::parse(v).ok_or_else(|| {
+                option_err(
+                    &cli.mesh,
+                    format!("{flag} {v:?}: use +x, -x, +y, -y, +z or -z"),
+                )
+            })?);
+        }
+    }
+    for r in &cli.roles {
+        let Some((name, role)) = r.rsplit_once('=') else {
+            return Err(option_err(
+                &cli.mesh,
+                format!("--role {r:?}: expected NAME=ROLE"),
+            ));
+        };
+        let role = parse_role(role).ok_or_else(|| {
+            option_err(
+                &cli.mesh,
+                format!(
+                    "--role {r:?}: unknown role {role:?} (skin, upper-teeth, lower-teeth, tongue, eyes, other)"
+                ),
+            )
+        })?;
+        opts.roles.push((name.to_string(), role));
+    }
+    if let Some(path) = &cli.landmarks {
+        let name = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| BakeError::Read {
+            file: name.clone(),
+            source,
+        })?;
+        opts.landmarks = Some(LandmarksFile::parse(&bytes, &name)?);
+        opts.landmarks_name = Some(name);
+    }
+    Ok(opts)
+}
+
+/// A temporary file next to `path`, renamed onto it by [`commit`].
+fn temp_for(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".to_string());
+    let tmp = format!(".{name}.tmp-{}", std::process::id());
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.join(tmp),
+        _ => PathBuf::from(tmp),
+    }
+}
+
+/// Writes every output to a temporary file, then renames them all; on any failure removes the
+/// temporaries and leaves the destinations untouched.
+fn write_all(outputs: &[(&Path, &[u8])]) -> Result<(), BakeError> {
+    let mut temps: Vec<(PathBuf, &Path)> = Vec::new();
+    let cleanup = |temps: &[(PathBuf, &Path)]| {
+        for (t, _) in temps {
+            let _ = std::fs::remove_file(t);
+        }
+    };
+    for (path, bytes) in outputs {
+        let tmp = temp_for(path);
+        if let Err(source) = std::fs::write(&tmp, bytes) {
+            let _ = std::fs::remove_file(&tmp);
+            cleanup(&temps);
+            return Err(BakeError::Write {
+                file: path.display().to_string(),
+                source,
+            });
+        }
+        temps.push((tmp, path));
+    }
+    for k in 0..temps.len() {
+        let (tmp, path) = (&temps[k].0, temps[k].1);
+        if let Err(source) = std::fs::rename(tmp, path) {
+            cleanup(&temps[k..]);
+            return Err(BakeError::Write {
+                file: path.display().to_string(),
+                source,
+            });
+        }
+    }
+    Ok(())
+}
+
+fn run(cli: &Cli) -> Result<(), BakeError> {
+    let opts = options(cli)?;
+    let quiet = cli.quiet;
+    let start = Instant::now();
+    let mut progress = |msg: &str| {
+        if !quiet {
+            eprintln!(
+                "visema-bake: [{:6.2} s] {msg}",
+                start.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let mut out = visema_bake::bake_file_with_progress(&cli.mesh, &opts, &mut progress)?;
+    let png = match &cli.preview {
+        Some(path) => {
+            progress("rendering the preview");
+            let t = Instant::now();
+            let png = preview::render(&out.pack, &out.report.mouth.line_head_mm).map_err(|e| {
+                BakeError::Write {
+                    file: path.display().to_string(),
+                    source: std::io::Error::other(e),
+                }
+            })?;
+            out.report.stages.push(visema_bake::report::StageTime {
+                stage: "preview".to_string(),
+                ms: (t.elapsed().as_secs_f64() * 1e6).round() / 1e3,
+            });
+            Some(png)
+        }
+        None => None,
+    };
+    let report = out.report.to_json();
+    let mut outputs: Vec<(&Path, &[u8])> = vec![(cli.output.as_path(), out.bytes.as_slice())];
+    if let (Some(p), Some(png)) = (&cli.preview, &png) {
+        outputs.push((p.as_path(), png.as_slice()));
+    }
+    if let Some(p) = &cli.report {
+        outputs.push((p.as_path(), report.as_slice()));
+    }
+    write_all(&outputs)?;
+    if !quiet {
+        let r = &out.report;
+        for w in &r.warnings {
+            eprintln!("visema-bake: warning: {w}");
+        }
+        eprintln!(
+            "visema-bake: {} -> {}: {} vertices, {} upper, {} lower, {} jaw, {} joining triangles, mouth {:.1} mm, {:.0} ms",
+            cli.mesh.display(),
+            cli.output.display(),
+            r.counts.vertices,
+            r.counts.upper_vertices,
+            r.counts.lower_vertices,
+            r.counts.jaw_vertices,
+            r.mouth.joining_triangles,
+            r.mouth.width_mm,
+            r.total_ms()
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            // One line: the error already names the file.
+            let msg = e.to_string().replace('\n', " ");
+            eprintln!("visema-bake: {msg}");
+            ExitCode::FAILURE
+        }
+    }
+}

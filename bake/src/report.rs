@@ -1,0 +1,159 @@
+//! Stage 9, **report**: what the bake found, as JSON (`--report`): counts, landmarks with how
+//! each was found (mesh coordinates and head frame mm), the mouth line, the joining triangles,
+//! the spheroids, per-stage times and warnings. Key order is fixed (struct order), so two
+//! reports of the same bake differ only in the times.
+
+use serde::Serialize;
+
+/// Wall time of one stage.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct StageTime {
+    /// Stage name (`load`, `frame`, `bvh`, `landmarks`, `mouthline`, `topology`, `regions`,
+    /// `jaw`, `pack`, `preview`).
+    pub stage: String,
+    /// Milliseconds.
+    pub ms: f64,
+}
+
+/// Vertex and triangle counts.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Counts {
+    /// Mesh vertices (as stored in the pack).
+    pub vertices: usize,
+    /// Triangles read from the file.
+    pub triangles: usize,
+    /// Triangles in the pack (joining triangles that only filled the gap are dropped).
+    pub triangles_written: usize,
+    /// Distinct positions (vertices welded across UV/normal seams).
+    pub welded_vertices: usize,
+    /// Vertices with an upper-region factor > 0.
+    pub upper_vertices: usize,
+    /// Vertices with a lower-region factor > 0.
+    pub lower_vertices: usize,
+    /// Vertices with a jaw weight > 0.
+    pub jaw_vertices: usize,
+    /// Vertices with a jaw weight of 1.
+    pub jaw_rigid_vertices: usize,
+    /// Rig vertices in the pack.
+    pub rig_vertices: usize,
+    /// Skin vertices in a region that the lip flood did not reach (assigned by position).
+    pub labelled_by_position: usize,
+}
+
+/// One landmark in the report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LandmarkReport {
+    /// Mesh frame, mesh units.
+    pub mesh: [f32; 3],
+    /// Head frame, mm.
+    pub head_mm: [f32; 3],
+    /// How it was found.
+    pub method: String,
+}
+
+/// The five landmarks.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Landmarks {
+    pub p1: LandmarkReport,
+    pub p2: LandmarkReport,
+    pub p3: LandmarkReport,
+    pub p4: LandmarkReport,
+    pub tmj: LandmarkReport,
+}
+
+/// The mouth line and the cut.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MouthReport {
+    /// `gap` (slit, hole, cavity), `filled` (joining triangles) or `seam` (shared vertices).
+    pub kind: String,
+    /// 3D length of the mouth line, corner to corner, mm.
+    pub line_length_mm: f32,
+    /// Corner-to-corner distance, mm.
+    pub width_mm: f32,
+    /// Points of the line (head frame mm, every 2 mm), left to right.
+    pub line_head_mm: Vec<[f32; 3]>,
+    /// Corner vertices `[left, right]`.
+    pub corner_vertices: [u32; 2],
+    /// Inner-lip midline vertices `[upper, lower]`.
+    pub lip_pair: [u32; 2],
+    /// Number of joining triangles (triangles that tie the lips across the mouth line).
+    pub joining_triangles: usize,
+    /// Their triangle numbers in the source mesh (first 2000).
+    pub joining_triangle_ids: Vec<u32>,
+    /// Joining triangles that fill the gap between the lips (from one lip to the other, away
+    /// from the corners).
+    pub gap_fill_triangles: usize,
+    /// Joining triangles dropped from the pack (the gap fill, unless `--keep-joining`).
+    pub dropped_triangles: usize,
+    /// Vertices on the line shared by both lips (closed seam).
+    pub seam_vertices: usize,
+}
+
+/// Spheroid semi-axes (head frame mm, `[inner, outer]`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RegionReport {
+    pub lateral_mm: [f32; 2],
+    pub forward_front_mm: [f32; 2],
+    pub forward_back_mm: [f32; 2],
+    pub upper_vertical_mm: [f32; 2],
+    pub lower_vertical_mm: [f32; 2],
+    /// Curvature of the forward coordinate, 1/mm.
+    pub kappa_per_mm: f32,
+}
+
+/// A part and its role.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PartReport {
+    pub name: String,
+    /// `skin`, `upper-teeth`, ...
+    pub role: String,
+    /// `name`, `position` (teeth side from their place), `override` or `default`.
+    pub role_source: String,
+    pub vertices: u32,
+    pub triangles: u32,
+}
+
+/// The whole report.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Report {
+    /// `visema-bake <version>`.
+    pub tool: String,
+    /// Mesh file.
+    pub mesh: String,
+    /// SHA-256 of the mesh file, hex.
+    pub mesh_sha256: String,
+    /// Mesh unit (`m`, `dm`, `cm`, `mm`).
+    pub unit: String,
+    /// True when the unit was inferred from the head's size.
+    pub unit_inferred: bool,
+    /// Millimetres per mesh unit.
+    pub mm_per_unit: f32,
+    /// Mesh up axis.
+    pub up: String,
+    /// Mesh forward axis.
+    pub forward: String,
+    /// Head height along the up axis, mm.
+    pub head_height_mm: f32,
+    pub counts: Counts,
+    pub parts: Vec<PartReport>,
+    pub landmarks: Landmarks,
+    pub mouth: MouthReport,
+    pub regions: RegionReport,
+    /// Per-stage wall time, in order.
+    pub stages: Vec<StageTime>,
+    pub warnings: Vec<String>,
+}
+
+impl Report {
+    /// Pretty JSON with a trailing newline.
+    pub fn to_json(&self) -> Vec<u8> {
+        let mut v = serde_json::to_vec_pretty(self).unwrap_or_default();
+        v.push(b'\n');
+        v
+    }
+
+    /// Total time of all stages, ms.
+    pub fn total_ms(&self) -> f64 {
+        self.stages.iter().map(|s| s.ms).sum()
+    }
+}
