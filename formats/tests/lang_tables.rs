@@ -20,3 +20,29 @@ fn shipped_tables_parse_and_round_trip() {
         assert_eq!(back.to_bytes(), bytes, "{name} encoding is deterministic");
     }
 }
+
+/// Both tables cover the whole phone inventory (English phones in the Portuguese table map to
+/// their nearest classes and vice versa), and both halves of every diphthong are vowels of
+/// the table (the player splits diphthongs).
+#[test]
+fn shipped_tables_cover_the_inventory() {
+    use visema_formats::lang::ClassKind;
+    use visema_formats::phone::{DIPHTHONGS, INVENTORY, split_diphthong};
+    for name in ["pt-BR", "en-US"] {
+        let t = load(name);
+        assert_eq!(t.missing_phones(INVENTORY), Vec::<&str>::new(), "{name}");
+        for d in DIPHTHONGS {
+            let (a, b) = split_diphthong(d).unwrap();
+            for v in [a, b] {
+                let c = t
+                    .class_of(v)
+                    .unwrap_or_else(|| panic!("{name}: {d} half {v}"));
+                assert_eq!(
+                    t.classes[c as usize].kind,
+                    ClassKind::Vowel,
+                    "{name}: {d} half {v}"
+                );
+            }
+        }
+    }
+}

@@ -15,7 +15,7 @@ fn round_trip_recovers_jaw_pose_and_lip_offsets() {
     for k in 0..=50 {
         let s = k as f32 / 50.0;
         // A smooth "trajectory" of known poses: opening up to 12 degrees, τ up to 2 mm.
-        let jaw_deg = 12.0 * (3.1416 * s).sin();
+        let jaw_deg = 12.0 * (std::f32::consts::PI * s).sin();
         let tau = 2.0 * s - 0.5;
         let lower = [0.4 * s, 3.0 * s - 1.0, 1.5 - 2.0 * s];
         let upper = [0.1, 2.0 * s, -0.5 * s];

@@ -23,7 +23,9 @@ mod error;
 mod toml_src;
 mod validate;
 
+pub use binary::{MAGIC, VERSION, crc32};
 pub use error::{Item, LangError};
+pub use validate::{MAX_DESCRIPTION_BYTES, MAX_ITEMS, MAX_NAME_BYTES, MAX_TARGET_MM};
 
 use alloc::string::String;
 use alloc::vec::Vec;

@@ -178,7 +178,10 @@ impl Rng {
 /// `(canonical phone, start s, end s)`; espeak's IPA column is mapped with its pt-br quirks
 /// (`æ` means ɐ, `y` means ɪ, `ɡ` is g, an empty label is a pause). Panics with a clear message
 /// if the shared corpus is absent: these tests read ../shared.
-pub fn espeak_corpus() -> Vec<(String, Vec<(String, f64, f64)>)> {
+/// One utterance: file name and `(phone, start s, end s)`.
+pub type Utterance = (String, Vec<(String, f64, f64)>);
+
+pub fn espeak_corpus() -> Vec<Utterance> {
     let dir = format!(
         "{}/../../shared/corpus/phones/espeak-ptbr",
         env!("CARGO_MANIFEST_DIR")

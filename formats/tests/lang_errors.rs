@@ -1,0 +1,312 @@
+//! Language tables: TOML errors name the line and column; validation rejects broken tables;
+//! the binary form rejects every corruption without panicking (mutation loop).
+
+use visema_formats::lang::{LangError, LanguageTable, Slot};
+
+const MINI: &str = r#"
+name = "xx"
+reference_mouth_width_mm = 50.0
+diphthong_split = 0.6
+min_pause_s = 0.1
+rest_ease_s = 0.12
+max_cluster = 3
+
+[context]
+pairs = [["i", "ɪ"]]
+neutral = "i"
+
+[[class]]
+name = "p"
+kind = "consonant"
+phones = ["p", "b"]
+default = "p1"
+rules = [{ viseme = "p2", when = ["* p i|ɪ", "i p _"] }]
+
+[[class]]
+name = "i"
+kind = "vowel"
+phones = ["i"]
+default = "v"
+
+[[class]]
+name = "ɪ"
+kind = "vowel"
+acts_as = "i"
+phones = ["ɪ"]
+default = "v"
+
+[[viseme]]
+name = "p1"
+closure = true
+at = [0.1, 0.7]
+p1 = [0, 0, -1]
+p2 = [0, 0, 0]
+p3 = [0, 0, 1]
+p4 = [0, 0, -2]
+
+[[viseme]]
+name = "p2"
+at = [0.5]
+p1 = [0, 3, -1]
+p2 = [-3, 2, 0]
+p3 = [0, 3, 1]
+p4 = [0, 0, -2]
+
+[[viseme]]
+name = "v"
+at = [0.5]
+p1 = [0, 0, 1]
+p2 = [2, -1, 0]
+p3 = [0, 0, -3]
+p4 = [0, -1, -4]
+"#;
+
+fn parse(src: &str) -> Result<LanguageTable, LangError> {
+    LanguageTable::from_toml_named(src, "mini.toml")
+}
+
+/// Line (1-based) of the first occurrence of `needle` in `src`.
+fn line_of(src: &str, needle: &str) -> usize {
+    src[..src.find(needle).expect("needle")]
+        .matches('\n')
+        .count()
+        + 1
+}
+
+#[test]
+fn mini_table_parses_and_decides() {
+    let t = parse(MINI).unwrap();
+    let (p, i, ii) = (
+        t.class_index("p").unwrap(),
+        t.class_index("i").unwrap(),
+        t.class_index("ɪ").unwrap(),
+    );
+    let v = |x: Option<u16>| t.visemes[x.unwrap() as usize].name.as_str();
+    assert_eq!(v(t.decide(p, None, Some(i))), "p2");
+    assert_eq!(v(t.decide(p, Some(i), None)), "p2");
+    assert_eq!(
+        v(t.decide(p, None, None)),
+        "p2",
+        "normalised to (_, neutral i)"
+    );
+    assert_eq!(t.classes[ii as usize].acts_as, i);
+    assert_eq!(t.classes[p as usize].rules[0].when[0].prev, Slot::Any);
+    assert_eq!(t.missing_phones(&["_", "p", "b", "i", "m"]), ["m"]);
+}
+
+#[test]
+fn toml_syntax_error_has_line_and_column() {
+    let src = MINI.replace("max_cluster = 3", "max_cluster = = 3");
+    match parse(&src).unwrap_err() {
+        LangError::Toml {
+            name, line, column, ..
+        } => {
+            assert_eq!(name, "mini.toml");
+            assert_eq!(line, line_of(&src, "max_cluster"));
+            assert!(column > 1);
+        }
+        e => panic!("{e:?}"),
+    }
+}
+
+#[test]
+fn shape_errors_name_the_place() {
+    for (from, to, needle, what) in [
+        (
+            "max_cluster = 3",
+            "max_cluster = 300",
+            "max_cluster",
+            "u8 out of range",
+        ),
+        (
+            "kind = \"vowel\"\nphones = [\"i\"]",
+            "kind = \"vowl\"\nphones = [\"i\"]",
+            "\"vowl\"",
+            "kind",
+        ),
+        ("default = \"p1\"", "default = \"p9\"", "\"p9\"", "viseme"),
+        ("\"* p i|ɪ\"", "\"* p i|q\"", "\"* p i|q\"", "class"),
+        ("\"i p _\"", "\"i _\"", "\"i _\"", "three fields"),
+        ("\"i p _\"", "\"i b _\"", "\"i b _\"", "middle field"),
+        (
+            "at = [0.5]\np1 = [0, 3, -1]",
+            "at = [0.5]\nwat = 1\np1 = [0, 3, -1]",
+            "wat",
+            "unknown field",
+        ),
+        ("acts_as = \"i\"", "acts_as = \"zz\"", "\"zz\"", "acts_as"),
+    ] {
+        let src = MINI.replacen(from, to, 1);
+        assert_ne!(src, MINI, "{from}");
+        match parse(&src).unwrap_err() {
+            LangError::Toml { line, message, .. } => {
+                assert_eq!(line, line_of(&src, needle), "{what}: {message}");
+            }
+            e => panic!("{what}: {e:?}"),
+        }
+    }
+}
+
+#[test]
+fn validation_errors_name_the_item_and_line() {
+    for (from, to, needle, what) in [
+        (
+            "at = [0.1, 0.7]",
+            "at = [0.7, 0.1]",
+            "name = \"p1\"",
+            "increase",
+        ),
+        (
+            "at = [0.1, 0.7]",
+            "at = [0.1, 1.0]",
+            "name = \"p1\"",
+            "[0, 1)",
+        ),
+        (
+            "p4 = [0, 0, -2]",
+            "p4 = [0, 0, -200]",
+            "name = \"p1\"",
+            "40 mm",
+        ),
+        (
+            "p4 = [0, 0, -2]",
+            "p4 = [0, 0, nan]",
+            "name = \"p1\"",
+            "40 mm",
+        ),
+        (
+            "phones = [\"ɪ\"]",
+            "phones = [\"i\"]",
+            "name = \"ɪ\"",
+            "class",
+        ),
+        (
+            "name = \"p2\"",
+            "name = \"p1\"",
+            "name = \"p1\"\nat = [0.5]",
+            "twice",
+        ),
+        (
+            "name = \"p2\"",
+            "name = \"rest\"",
+            "name = \"rest\"",
+            "reserved",
+        ),
+        (
+            "reference_mouth_width_mm = 50.0",
+            "reference_mouth_width_mm = 5.0",
+            "reference_mouth_width_mm",
+            "[20",
+        ),
+        (
+            "diphthong_split = 0.6",
+            "diphthong_split = 0.95",
+            "diphthong_split",
+            "[0.2",
+        ),
+    ] {
+        let mut src = MINI.replacen(from, to, 1);
+        // Keep the rule's viseme reference resolvable when the viseme is renamed.
+        match what {
+            "twice" => src = src.replacen("viseme = \"p2\"", "viseme = \"p1\"", 1),
+            "reserved" => src = src.replacen("viseme = \"p2\"", "viseme = \"rest\"", 1),
+            _ => {}
+        }
+        assert_ne!(src, MINI, "{from}");
+        match parse(&src).unwrap_err() {
+            LangError::Invalid { line, message, .. } => {
+                assert!(message.contains(what), "{what} not in {message}");
+                assert_eq!(line, line_of(&src, needle), "{message}");
+            }
+            e => panic!("{what}: {e:?}"),
+        }
+    }
+}
+
+/// Every single-byte change and every truncation of a valid binary is rejected with a typed
+/// error (the CRC catches them; the structural checks catch what the CRC alone would miss,
+/// tested separately below by re-signing mutated bodies). No panic, no huge allocation.
+#[test]
+fn binary_mutation_loop() {
+    let path = format!("{}/../assets/lang/pt-BR.toml", env!("CARGO_MANIFEST_DIR"));
+    let t = LanguageTable::from_toml(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let good = t.to_bytes();
+    let mut cases = 0;
+    for cut in 0..good.len() {
+        assert!(
+            LanguageTable::from_bytes(&good[..cut]).is_err(),
+            "truncated at {cut}"
+        );
+        cases += 1;
+    }
+    let mut x = 0x1234_5678u32;
+    for i in 0..good.len() {
+        for _ in 0..2 {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            let mut b = good.clone();
+            b[i] ^= (x as u8) | 1;
+            assert!(LanguageTable::from_bytes(&b).is_err(), "flip at {i}");
+            cases += 1;
+        }
+    }
+    // Mutations re-signed with a correct CRC: the structure and validation must catch them or
+    // give a table that still validates (never a panic).
+    let body_end = good.len() - 4;
+    let mut rejected = 0;
+    for i in 12..body_end {
+        for v in [0x00u8, 0xFF, 0x7F, 0x80, 0x01] {
+            let mut b = good.clone();
+            if b[i] == v {
+                continue;
+            }
+            b[i] = v;
+            let crc = visema_formats::lang::crc32(&b[..body_end]);
+            b[body_end..].copy_from_slice(&crc.to_le_bytes());
+            match LanguageTable::from_bytes(&b) {
+                Ok(t2) => t2.validate().unwrap(),
+                Err(_) => rejected += 1,
+            }
+            cases += 1;
+        }
+    }
+    assert!(rejected > 1000, "{rejected}");
+    assert!(cases > 20_000, "{cases} cases");
+    // Hostile counts do not allocate beyond the input.
+    let mut b = good.clone();
+    b[12] = 0xFF;
+    b[13] = 0xFF;
+    let crc = visema_formats::lang::crc32(&b[..body_end]);
+    b[body_end..].copy_from_slice(&crc.to_le_bytes());
+    assert!(matches!(
+        LanguageTable::from_bytes(&b),
+        Err(LangError::Binary { .. })
+    ));
+}
+
+#[test]
+fn binary_errors_name_the_offset() {
+    let t = parse(MINI).unwrap();
+    let good = t.to_bytes();
+    assert_eq!(LanguageTable::from_bytes(&good).unwrap(), t);
+    let mut b = good.clone();
+    b[0] = b'X';
+    assert_eq!(
+        LanguageTable::from_bytes(&b),
+        Err(LangError::Binary {
+            offset: 0,
+            what: "bad magic (not a visema language table)"
+        })
+    );
+    let mut b = good.clone();
+    b[4] = 9;
+    assert!(matches!(
+        LanguageTable::from_bytes(&b),
+        Err(LangError::Binary { offset: 4, .. })
+    ));
+    assert!(matches!(
+        LanguageTable::from_bytes(&[]),
+        Err(LangError::Binary { .. })
+    ));
+}
