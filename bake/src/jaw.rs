@@ -4,17 +4,19 @@
 //! * By role: lower teeth and tongue 1; upper teeth, eyes and other parts 0.
 //! * Skin, away from the mouth: a **band** in the sagittal angle about the TMJ. With `φ` the angle
 //!   of a point seen from the TMJ (forward 0, up positive) and `φc` that of the mouth corner,
-//!   the weight is `1 - smoothstep((φ - (φc - δd)) / (δu + δd))`: 1 below the band (the chin and
-//!   the face below the lower lip), 0 above it (nose, cheeks, skull). `δu = 0.15 W / r`,
-//!   `δd = 0.5 W / r` (`W` the mouth width, `r` the corner's distance to the TMJ): an angular
-//!   band spreads the jaw's rotation evenly (the displacement and the band's width both grow
-//!   with the distance to the TMJ), so the skin stretches by the same ratio everywhere in it.
-//!   The weight fades to 0 behind the TMJ (over 0.3 W) and down the neck (from 0.1 h to 0.9 h
-//!   below the chin, `h` the mouth-to-chin height), so the back of the head and the neck stay.
-//! * Skin near the mouth: the lip a vertex belongs to decides (1 for the lower lip, 0 for the
-//!   upper lip), blended into the band by `t = zone · (1 - lateral)`, where `zone` is the region
-//!   factor of spheroids 1.35 times the lips' and `lateral = smoothstep((|x|/(W/2) - 0.7)/0.3)`
-//!   hands over to the band towards the corners, where the lips join and no cut separates them.
+//!   the weight falls from 1 at `φc - δd` to 0.5 at `φc` to 0 at `φc + δu` (two smoothstep
+//!   halves): 1 for the chin and the face below the lower lip, 0 for the nose, cheeks and
+//!   skull. `δu = 0.4 W / r`, `δd = 0.8 W / r` (`W` the mouth width, `r` the corner's distance
+//!   to the TMJ): an angular band spreads the jaw's rotation evenly (the displacement and the
+//!   band's width both grow with the distance to the TMJ). The weight fades to 0 behind the TMJ
+//!   (over 0.3 W) and down the neck (from 0.1 h to 0.9 h below the chin, `h` the mouth-to-chin
+//!   height), so the back of the head and the neck stay.
+//! * Skin near the mouth: the lip decides. The lower lip is 1 on the midline and the upper lip 0;
+//!   towards the corners both tend to the band (`1 - g (1 - band)` and `g band`, with
+//!   `g = smoothstep(|x| / (W/2))`), which is 0.5 at the corner where the lips join, so the
+//!   weight is continuous around the corner and the opening spreads along the lips instead of
+//!   tearing at the commissure. The lip value is blended into the band by the region factor of
+//!   spheroids 1.35 times the lips'.
 //!
 //! All the pieces are C1 functions of position, so the weight field has no crease; the only
 //! discontinuity is across the mouth line, where the mesh is cut anyway.
@@ -22,6 +24,11 @@
 use glam::Vec3;
 
 use crate::regions::{Lip, Spheroids, smoothstep};
+
+/// Angular half-width of the band above the corner, in mouth widths at the corner's distance.
+pub const BAND_UP: f32 = 0.4;
+/// Angular half-width of the band below the corner, in mouth widths at the corner's distance.
+pub const BAND_DOWN: f32 = 0.8;
 
 /// What the jaw weights are computed from (working coordinates, mm).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,7 +60,8 @@ impl JawModel {
         }
     }
 
-    /// The band weight of a skin point (ignoring the lips).
+    /// The band weight of a skin point (ignoring the lips): 1 below the corner's angle about
+    /// the TMJ, 0.5 at it, 0 above.
     pub fn band(&self, p: Vec3) -> f32 {
         let w = 2.0 * self.half_width;
         let t = self.tmj;
@@ -61,9 +69,14 @@ impl JawModel {
             .sqrt()
             .max(1.0);
         let phi_c = (self.corner.z - t.z).atan2(self.corner.y - t.y);
-        let (du, dd) = (0.15 * w / rc, 0.5 * w / rc);
+        let (du, dd) = (BAND_UP * w / rc, BAND_DOWN * w / rc);
         let phi = (p.z - t.z).atan2(p.y - t.y);
-        let band = 1.0 - smoothstep((phi - (phi_c - dd)) / (du + dd));
+        // Two smoothstep halves meeting at 0.5 with zero slope at the corner's angle: C1.
+        let band = if phi <= phi_c {
+            1.0 - 0.5 * smoothstep((phi - (phi_c - dd)) / dd)
+        } else {
+            0.5 - 0.5 * smoothstep((phi - phi_c) / du)
+        };
         let back = smoothstep((p.y - t.y) / (0.3 * w));
         let h = (self.origin.z - self.chin.z).max(1.0);
         let neck = 1.0 - smoothstep(((self.chin.z - 0.1 * h) - p.z) / (0.8 * h));
@@ -73,15 +86,14 @@ impl JawModel {
     /// The jaw weight of a skin point of lip `lip`.
     pub fn skin(&self, p: Vec3, lip: Lip) -> f32 {
         let band = self.band(p);
+        let u = (p.x - self.origin.x).abs() / self.half_width.max(1e-6);
+        let g = smoothstep(u);
         let label = match lip {
-            Lip::Upper => 0.0,
-            Lip::Lower => 1.0,
+            Lip::Upper => g * band,
+            Lip::Lower => 1.0 - g * (1.0 - band),
             Lip::None => return band,
         };
         let zone = self.zone.factor(p - self.origin);
-        let u = (p.x - self.origin.x).abs() / self.half_width.max(1e-6);
-        let lateral = smoothstep((u - 0.7) / 0.3);
-        let t = zone * (1.0 - lateral);
-        band + t * (label - band)
+        band + zone * (label - band)
     }
 }

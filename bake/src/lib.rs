@@ -85,6 +85,8 @@ pub struct BakeOutput {
     pub bytes: Vec<u8>,
     /// What was found, with timings.
     pub report: Report,
+    /// The region spheroids (head frame, mm), to evaluate the factor field anywhere.
+    pub spheroids: regions::Spheroids,
 }
 
 /// Loads and bakes a mesh file (the load time goes into the report).
@@ -629,5 +631,6 @@ pub fn bake_with_progress(
         pack: head_pack,
         bytes,
         report,
+        spheroids,
     })
 }

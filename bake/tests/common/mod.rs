@@ -1,0 +1,292 @@
+//! Test heads built in code: the MediaPipe face in other units and containers, and a
+//! procedural ellipsoid head unlike it (slit or creased mouth, quads, separate parts).
+#![allow(dead_code)]
+
+use glam::{Mat3, Vec3};
+use visema_bake::{BakeOptions, BakeOutput, MeshFormat, SourceMesh, load_mesh_bytes};
+use visema_formats::pack::HeadPack;
+
+pub const MEDIAPIPE: &str =
+    "/work/shared/corpus/meshes/mediapipe-canonical-face/canonical_face_model.obj";
+
+/// Positions (cm) and triangles of the MediaPipe face, as in the file (1-based indices removed).
+pub fn mediapipe() -> (Vec<[f32; 3]>, Vec<[u32; 3]>) {
+    let text = std::fs::read_to_string(MEDIAPIPE).expect("corpus mesh");
+    let mut v = Vec::new();
+    let mut f = Vec::new();
+    for line in text.lines() {
+        let p: Vec<&str> = line.split_whitespace().collect();
+        match p.first() {
+            Some(&"v") => v.push([
+                p[1].parse().unwrap(),
+                p[2].parse().unwrap(),
+                p[3].parse().unwrap(),
+            ]),
+            Some(&"f") => {
+                let ix: Vec<u32> = p[1..]
+                    .iter()
+                    .map(|t| t.split('/').next().unwrap().parse::<u32>().unwrap() - 1)
+                    .collect();
+                f.push([ix[0], ix[1], ix[2]]);
+            }
+            _ => {}
+        }
+    }
+    (v, f)
+}
+
+/// OBJ text: one object per part, positions scaled by `scale`, faces as given (any arity).
+pub fn obj_text(parts: &[(&str, Vec<[f32; 3]>, Vec<Vec<u32>>)], scale: f32) -> String {
+    let mut s = String::new();
+    let mut base = 1;
+    for (name, v, f) in parts {
+        s.push_str(&format!("o {name}\n"));
+        for p in v {
+            s.push_str(&format!(
+                "v {} {} {}\n",
+                p[0] * scale,
+                p[1] * scale,
+                p[2] * scale
+            ));
+        }
+        for face in f {
+            s.push('f');
+            for i in face {
+                s.push_str(&format!(" {}", i + base));
+            }
+            s.push('\n');
+        }
+        base += v.len() as u32;
+    }
+    s
+}
+
+/// A minimal .glb: one mesh per part, each under a node with `translation` and uniform `scale`.
+pub fn glb(
+    parts: &[(&str, Vec<[f32; 3]>, Vec<[u32; 3]>)],
+    translation: [f32; 3],
+    scale: f32,
+) -> Vec<u8> {
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut accessors = Vec::new();
+    let mut meshes = Vec::new();
+    let mut nodes = Vec::new();
+    for (k, (name, v, f)) in parts.iter().enumerate() {
+        let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+        let off = bin.len();
+        for p in v {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+                bin.extend_from_slice(&p[a].to_le_bytes());
+            }
+        }
+        views.push(format!(
+            r#"{{"buffer":0,"byteOffset":{off},"byteLength":{}}}"#,
+            v.len() * 12
+        ));
+        accessors.push(format!(
+            r#"{{"bufferView":{},"componentType":5126,"count":{},"type":"VEC3","min":[{},{},{}],"max":[{},{},{}]}}"#,
+            views.len() - 1,
+            v.len(),
+            lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+        ));
+        let off = bin.len();
+        for t in f {
+            for i in t {
+                bin.extend_from_slice(&i.to_le_bytes());
+            }
+        }
+        views.push(format!(
+            r#"{{"buffer":0,"byteOffset":{off},"byteLength":{}}}"#,
+            f.len() * 12
+        ));
+        accessors.push(format!(
+            r#"{{"bufferView":{},"componentType":5125,"count":{},"type":"SCALAR"}}"#,
+            views.len() - 1,
+            f.len() * 3
+        ));
+        meshes.push(format!(
+            r#"{{"name":"{name}","primitives":[{{"attributes":{{"POSITION":{}}},"indices":{}}}]}}"#,
+            2 * k,
+            2 * k + 1
+        ));
+        nodes.push(format!(
+            r#"{{"mesh":{k},"translation":[{},{},{}],"scale":[{scale},{scale},{scale}]}}"#,
+            translation[0], translation[1], translation[2]
+        ));
+    }
+    let node_ids: Vec<String> = (0..parts.len()).map(|k| k.to_string()).collect();
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[{}]}}],"nodes":[{}],"meshes":[{}],"accessors":[{}],"bufferViews":[{}],"buffers":[{{"byteLength":{}}}]}}"#,
+        node_ids.join(","),
+        nodes.join(","),
+        meshes.join(","),
+        accessors.join(","),
+        views.join(","),
+        bin.len()
+    );
+    let mut j = json.into_bytes();
+    while j.len() % 4 != 0 {
+        j.push(b' ');
+    }
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let total = 12 + 8 + j.len() + 8 + bin.len();
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(&bin);
+    out
+}
+
+/// How the procedural head's mouth is made.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mouth {
+    /// The triangles of a 2 mm band between the lips are removed: a slit into the hollow head.
+    Slit,
+    /// A groove only: the lips meet in a closed seam of shared vertices.
+    Crease,
+}
+
+/// A procedural head in millimetres, +Y up, facing +Z: an ellipsoid (75 x 105 x 90 mm semi-axes)
+/// with a nose, two lips, a chin and a mouth 48 mm wide at y = -45 mm. Quads when `quads`.
+/// Returns the skin (positions, faces) with faces as index lists.
+pub fn ellipsoid_head(mouth: Mouth, quads: bool) -> (Vec<[f32; 3]>, Vec<Vec<u32>>) {
+    let (nu, nv) = (300usize, 220usize);
+    let (a, b, c) = (75.0f32, 105.0f32, 90.0f32);
+    let ym = -45.0f32;
+    let g = |x: f32, y: f32, x0: f32, y0: f32, sx: f32, sy: f32| {
+        (-((x - x0) / sx).powi(2) - ((y - y0) / sy).powi(2)).exp()
+    };
+    let mut pos = Vec::with_capacity(nu * (nv + 1));
+    for j in 0..=nv {
+        let phi = -std::f32::consts::FRAC_PI_2 + std::f32::consts::PI * j as f32 / nv as f32;
+        for i in 0..nu {
+            let th = std::f32::consts::TAU * i as f32 / nu as f32;
+            let dir = Vec3::new(phi.cos() * th.sin(), phi.sin(), phi.cos() * th.cos());
+            let p = Vec3::new(a * dir.x, b * dir.y, c * dir.z);
+            let (x, y) = (p.x, p.y);
+            let front = if p.z > 0.0 { 1.0 } else { 0.0 };
+            let mouth_w = (-(x / 24.0).powi(8)).exp();
+            let mut d = 0.0;
+            d += 24.0 * g(x, y, 0.0, -8.0, 8.0, 13.0);
+            d += 5.0 * g(x, y, 0.0, ym + 5.0, 20.0, 3.5);
+            d += 4.5 * g(x, y, 0.0, ym - 5.5, 18.0, 3.5);
+            d += 8.0 * g(x, y, 0.0, ym - 38.0, 16.0, 9.0);
+            d -= 4.0 * mouth_w * (-((y - ym) / 1.3).powi(2)).exp();
+            let n = Vec3::new(dir.x / a, dir.y / b, dir.z / c).normalize();
+            let q = p + n * d * front;
+            pos.push([q.x, q.y, q.z]);
+        }
+    }
+    let id = |i: usize, j: usize| (j * nu + i % nu) as u32;
+    let mut faces = Vec::new();
+    for j in 0..nv {
+        for i in 0..nu {
+            let quad = [id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)];
+            if mouth == Mouth::Slit {
+                let cy: f32 = quad.iter().map(|&k| pos[k as usize][1]).sum::<f32>() / 4.0;
+                let cx: f32 = quad.iter().map(|&k| pos[k as usize][0]).sum::<f32>() / 4.0;
+                let cz: f32 = quad.iter().map(|&k| pos[k as usize][2]).sum::<f32>() / 4.0;
+                if cz > 0.0 && (cy - ym).abs() < 1.0 && cx.abs() < 22.0 {
+                    continue;
+                }
+            }
+            if quads {
+                faces.push(quad.to_vec());
+            } else {
+                faces.push(vec![quad[0], quad[1], quad[2]]);
+                faces.push(vec![quad[0], quad[2], quad[3]]);
+            }
+        }
+    }
+    (pos, faces)
+}
+
+/// A closed box (8 vertices, 12 triangles) centred at `c` with half sizes `h`.
+pub fn cuboid(c: [f32; 3], h: [f32; 3]) -> (Vec<[f32; 3]>, Vec<Vec<u32>>) {
+    let mut v = Vec::new();
+    for k in 0..8 {
+        let s = |b: usize| if k & b != 0 { 1.0 } else { -1.0 };
+        v.push([c[0] + s(1) * h[0], c[1] + s(2) * h[1], c[2] + s(4) * h[2]]);
+    }
+    let f = [
+        [0, 2, 3, 1],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 6, 7, 3],
+        [0, 4, 6, 2],
+        [1, 3, 7, 5],
+    ];
+    (v, f.iter().map(|q| q.to_vec()).collect())
+}
+
+pub fn load(bytes: &[u8], format: MeshFormat, name: &str) -> SourceMesh {
+    load_mesh_bytes(bytes, format, name, None).expect("load")
+}
+
+pub fn bake_obj(text: &str, opts: &BakeOptions) -> BakeOutput {
+    let src = load(text.as_bytes(), MeshFormat::Obj, "test.obj");
+    visema_bake::bake(&src, opts).expect("bake")
+}
+
+/// Head-frame positions (mm) of all vertices of a pack.
+pub fn head_positions(pack: &HeadPack) -> Vec<Vec3> {
+    pack.mesh
+        .positions
+        .iter()
+        .map(|p| Vec3::from(pack.frame.to_head(*p)))
+        .collect()
+}
+
+/// Per-vertex (upper, lower, jaw) of a pack.
+pub fn factors(pack: &HeadPack) -> Vec<(f32, f32, f32)> {
+    let mut f = vec![(0.0, 0.0, 0.0); pack.mesh.positions.len()];
+    for v in &pack.rig.vertices {
+        f[v.index as usize] = (v.upper, v.lower, v.jaw);
+    }
+    f
+}
+
+/// Applies a pure jaw opening of `deg` degrees (player formula, no lip motion) in the head
+/// frame, with per-vertex jaw weights `w`.
+pub fn open_jaw(pack: &HeadPack, head: &[Vec3], w: &[f32], deg: f32) -> Vec<Vec3> {
+    let c = Vec3::from(pack.rig.tmj);
+    let r = Mat3::from_rotation_x(-deg.to_radians());
+    head.iter()
+        .zip(w)
+        .map(|(&x, &wv)| (1.0 - wv) * x + wv * (c + r * (x - c)))
+        .collect()
+}
+
+/// (max edge stretch ratio, number of flipped triangles) of a deformation over the pack's
+/// triangles.
+pub fn stretch_and_flips(pack: &HeadPack, before: &[Vec3], after: &[Vec3]) -> (f32, usize) {
+    let mut max_ratio = 1.0f32;
+    let mut flips = 0;
+    for t in pack.mesh.indices.chunks_exact(3) {
+        let ix = [t[0] as usize, t[1] as usize, t[2] as usize];
+        for k in 0..3 {
+            let (a, b) = (ix[k], ix[(k + 1) % 3]);
+            let l0 = before[a].distance(before[b]);
+            if l0 > 1e-6 {
+                max_ratio = max_ratio.max(after[a].distance(after[b]) / l0);
+            }
+        }
+        let n0 = (before[ix[1]] - before[ix[0]]).cross(before[ix[2]] - before[ix[0]]);
+        let n1 = (after[ix[1]] - after[ix[0]]).cross(after[ix[2]] - after[ix[0]]);
+        if n0.length() > 1e-9 && n0.dot(n1) < 0.0 {
+            flips += 1;
+        }
+    }
+    (max_ratio, flips)
+}
