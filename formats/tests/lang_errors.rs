@@ -310,3 +310,8 @@ fn binary_errors_name_the_offset() {
         Err(LangError::Binary { .. })
     ));
 }
+
+#[test]
+fn crc32_is_the_zlib_crc() {
+    assert_eq!(visema_formats::lang::crc32(b"123456789"), 0xCBF4_3926);
+}
