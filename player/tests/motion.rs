@@ -335,3 +335,71 @@ fn deform_writes_rig_vertices_from_rest_and_nothing_else() {
     // Wrong buffer sizes are an error, not a panic.
     assert!(p.deform(&pose, &mut pos[..3], &mut nrm).is_err());
 }
+
+/// A pack that cannot drive the player is a typed error, never a panic.
+#[test]
+fn bad_rigs_are_errors() {
+    use visema_player::PlayerError;
+    let cases: Vec<(&str, Box<dyn Fn(&mut visema_formats::pack::HeadPack)>)> = vec![
+        (
+            "index out of mesh",
+            Box::new(|p| p.rig.vertices[3].index = 10_000),
+        ),
+        ("unsorted", Box::new(|p| p.rig.vertices.swap(1, 2))),
+        (
+            "NaN factor",
+            Box::new(|p| p.rig.vertices[0].upper = f32::NAN),
+        ),
+        ("factor > 1", Box::new(|p| p.rig.vertices[0].jaw = 1.5)),
+        ("side", Box::new(|p| p.rig.vertices[0].side = -3.0)),
+        ("zero width", Box::new(|p| p.rig.mouth_width_mm = 0.0)),
+        ("NaN tmj", Box::new(|p| p.rig.tmj[1] = f32::NAN)),
+        ("tmj on chin", Box::new(|p| p.rig.tmj = p.rig.p4)),
+        (
+            "lip pair out of mesh",
+            Box::new(|p| p.rig.lip_pair[1] = 99_999),
+        ),
+        (
+            "lip pair not rigged",
+            Box::new(|p| p.rig.lip_pair = [p.rig.corners[0] + 2, p.rig.corners[0] + 3]),
+        ),
+        (
+            "corner out of mesh",
+            Box::new(|p| p.rig.corners[0] = 99_999),
+        ),
+        (
+            "normals missing",
+            Box::new(|p| p.mesh.normals.pop().map(drop).unwrap_or(())),
+        ),
+        ("bad scale", Box::new(|p| p.frame.mm_per_unit = -1.0)),
+        ("not a rotation", Box::new(|p| p.frame.rotation[0][0] = 2.0)),
+    ];
+    for (what, mutate) in cases {
+        let mut pack = head(1.0, 50.0);
+        mutate(&mut pack);
+        match Player::new(&pack, common::pt()) {
+            Err(PlayerError::Rig(_) | PlayerError::RigVertex { .. }) => {}
+            other => panic!("{what}: {other:?}"),
+        }
+    }
+}
+
+/// A pack may carry its language table; `from_pack` uses it (else the built-in pt-BR).
+#[test]
+fn the_pack_can_carry_its_language() {
+    let mut pack = head(1.0, 50.0);
+    assert_eq!(Player::from_pack(&pack).unwrap().table().name, "pt-BR");
+    pack.language = Some(common::en().to_bytes());
+    assert_eq!(Player::from_pack(&pack).unwrap().table().name, "en-US");
+    pack.language = Some(vec![1, 2, 3]);
+    assert!(matches!(
+        Player::from_pack(&pack),
+        Err(visema_player::PlayerError::Language(_))
+    ));
+    assert!(visema_player::builtin_table("xx-XX").is_err());
+    use visema_player::Builtin;
+    assert_eq!(
+        visema_player::LanguageTable::builtin("en-US").unwrap().name,
+        "en-US"
+    );
+}
