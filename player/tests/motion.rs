@@ -340,7 +340,8 @@ fn deform_writes_rig_vertices_from_rest_and_nothing_else() {
 #[test]
 fn bad_rigs_are_errors() {
     use visema_player::PlayerError;
-    let cases: Vec<(&str, Box<dyn Fn(&mut visema_formats::pack::HeadPack)>)> = vec![
+    type Mutation = Box<dyn Fn(&mut visema_formats::pack::HeadPack)>;
+    let cases: Vec<(&str, Mutation)> = vec![
         (
             "index out of mesh",
             Box::new(|p| p.rig.vertices[3].index = 10_000),
