@@ -1,18 +1,33 @@
 //! visema-play: the desktop command around the visema runtime.
 //!
 //! The library behind the `visema-play` binary, one module per job:
+//! * [`cmd`]: the subcommands (visemes, trace, pose, render, export, plot, inspect, demo);
+//! * [`input`]: reading packs, transcriptions, language tables and WAVE headers;
+//! * [`timeline`]: the player's stream sampled on the frame clock;
+//! * [`measure`]: aperture, width and protrusion on the deformed mesh;
 //! * [`render`]: the software renderer (camera, rasterizer, shading);
 //! * [`output`]: PNG frames, animated GIF, MP4 through ffmpeg, the progress line;
-//! * [`wav`]: the RIFF/WAVE header reader that gives an audio file's duration;
 //! * [`export`]: the animated glTF export (skin + morph targets) and static .glb meshes;
-//! * [`atomic`]: temp-file-and-rename writes, so a failed run leaves no partial output.
+//! * [`obj`]: Wavefront OBJ meshes;
+//! * [`plot`]: trajectory plots (SVG, and PNG with a bitmap font of our own);
+//! * [`wav`]: the RIFF/WAVE header reader that gives an audio file's duration;
+//! * [`atomic`]: temp-file-and-rename writes, so a failed run leaves no partial output;
+//! * [`error`]: the one-line errors.
 #![deny(unsafe_code)]
 
 pub mod atomic;
+pub mod cmd;
+pub mod error;
 pub mod export;
+pub mod input;
+pub mod measure;
+pub mod obj;
 pub mod output;
+pub mod plot;
 pub mod render;
+pub mod timeline;
 pub mod wav;
 
-#[cfg(test)]
-mod testmesh;
+/// A head-like pack built in code, for tests (this crate's and its integration tests).
+#[doc(hidden)]
+pub mod testmesh;

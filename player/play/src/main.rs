@@ -1,1 +1,369 @@
-fn main() {}
+//! `visema-play`: the desktop command around the visema runtime. Run with no arguments for the
+//! demo on the embedded reference head and sample utterance (results under `out/`).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use visema_play::cmd::{self, PhoneArgs};
+use visema_play::error::Result;
+use visema_play::input::TranscriptOptions;
+use visema_play::render::Framing;
+use visema_play::timeline::{self, Clock};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "visema-play",
+    version,
+    about = "Speech-synchronized facial animation: visemes, traces, poses, renders, glTF export, plots",
+    long_about = "Speech-synchronized facial animation (De Martino & Leite). With no command, runs the demo on the embedded reference head and sample utterance and writes the results under out/."
+)]
+struct Cli {
+    /// Print nothing but errors (no progress, no warnings, no summary).
+    #[arg(short, long, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+/// How the transcription is read.
+#[derive(Args, Debug, Clone)]
+struct PhoneOpts {
+    /// TextGrid tier to read (default: a tier named phones/phone/..., or the only interval tier).
+    #[arg(long)]
+    tier: Option<String>,
+    /// Alphabet of the labels: ipa, xsampa, espeak, arpabet (default: detected).
+    #[arg(long)]
+    alphabet: Option<String>,
+    /// Language table: pt-BR, en-US or a TABLE.toml (default: the pack's, else by alphabet).
+    #[arg(long)]
+    lang: Option<String>,
+    /// Unknown labels and phones are errors (default: shown as pauses, with a warning).
+    #[arg(long)]
+    strict: bool,
+}
+
+impl PhoneOpts {
+    fn to_args(&self, path: PathBuf) -> PhoneArgs {
+        PhoneArgs {
+            path,
+            read: TranscriptOptions {
+                tier: self.tier.clone(),
+                alphabet: self.alphabet.clone(),
+                strict: self.strict,
+            },
+            lang: self.lang.clone(),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum FramingArg {
+    /// Mouth, chin and nose base.
+    Lower,
+    /// The whole head.
+    Full,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Bake the embedded reference head, play the sample utterance, write video, trace, plot,
+    /// preview and pack under out/ (the default command).
+    Demo {
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        /// Frames per second of the video.
+        #[arg(long, default_value_t = 25.0)]
+        fps: f64,
+        /// Video size, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "480x480", value_parser = cmd::render::parse_size)]
+        size: (u32, u32),
+    },
+    /// List the context-dependent visemes of a transcription (TSV on stdout).
+    Visemes {
+        /// Timed phonetic transcription (TextGrid, HTK .lab, .pho, TSV/CSV, JSON).
+        phones: PathBuf,
+        #[command(flatten)]
+        opts: PhoneOpts,
+        /// Write to this file instead of stdout.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// One CSV row per frame: pose, fiducials, and the mouth measured on the deformed mesh.
+    Trace {
+        /// Head pack (.vpk) made by visema-bake.
+        pack: PathBuf,
+        /// Timed phonetic transcription.
+        phones: PathBuf,
+        #[command(flatten)]
+        opts: PhoneOpts,
+        /// Frames per second.
+        #[arg(long, default_value_t = 25.0)]
+        fps: f64,
+        /// Make the trace as long as this WAVE file.
+        #[arg(long)]
+        audio: Option<PathBuf>,
+        /// Write to this file instead of stdout.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// The mesh deformed by one pose, in its own frame and units (.obj or .glb).
+    Pose {
+        /// Head pack.
+        pack: PathBuf,
+        /// A viseme of the language table (e.g. a, u, p1; rest).
+        #[arg(long)]
+        viseme: Option<String>,
+        /// Jaw opening, degrees (positive opens).
+        #[arg(long, allow_negative_numbers = true)]
+        jaw_deg: Option<f32>,
+        /// Jaw translation forward (head y), mm.
+        #[arg(long, allow_negative_numbers = true)]
+        jaw_ty: Option<f32>,
+        /// Jaw translation up (head z), mm.
+        #[arg(long, allow_negative_numbers = true)]
+        jaw_tz: Option<f32>,
+        /// Upper-lip offset X,Y,Z (mm, head frame).
+        #[arg(long, allow_hyphen_values = true, value_parser = cmd::pose::parse_vec3)]
+        upper: Option<[f32; 3]>,
+        /// Lower-lip offset X,Y,Z (mm, head frame, before the jaw).
+        #[arg(long, allow_hyphen_values = true, value_parser = cmd::pose::parse_vec3)]
+        lower: Option<[f32; 3]>,
+        /// Right-corner offset X,Y,Z (mm, head frame; mirrored on the left).
+        #[arg(long, allow_hyphen_values = true, value_parser = cmd::pose::parse_vec3)]
+        corner: Option<[f32; 3]>,
+        /// Language table for --viseme.
+        #[arg(long)]
+        lang: Option<String>,
+        /// Output .obj or .glb.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Render the speaking head (software renderer) to .mp4 (ffmpeg), .gif or a PNG directory.
+    Render {
+        /// Head pack.
+        pack: PathBuf,
+        /// Timed phonetic transcription.
+        phones: PathBuf,
+        #[command(flatten)]
+        opts: PhoneOpts,
+        /// The speech (WAVE): the video lasts as long as it, and the MP4 carries it.
+        #[arg(long)]
+        audio: Option<PathBuf>,
+        /// Frames per second.
+        #[arg(long, default_value_t = 25.0)]
+        fps: f64,
+        /// Image size, WIDTHxHEIGHT pixels.
+        #[arg(long, default_value = "480x480", value_parser = cmd::render::parse_size)]
+        size: (u32, u32),
+        /// What the camera frames.
+        #[arg(long, value_enum, default_value = "lower")]
+        framing: FramingArg,
+        /// Supersampling per axis (1 = none, 2 = 2x2).
+        #[arg(long, default_value_t = 2)]
+        supersample: u32,
+        /// Output: OUT.mp4, OUT.gif or a directory for frame_NNNNN.png.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Animated glTF 2.0 (.glb): jaw joint + lip morph targets, one keyframe per frame.
+    Export {
+        /// Head pack.
+        pack: PathBuf,
+        /// Timed phonetic transcription.
+        phones: PathBuf,
+        #[command(flatten)]
+        opts: PhoneOpts,
+        /// Keyframes per second.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// Output .glb.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Plot the fiducial trajectories, jaw and aperture with the phone labels (.png or .svg).
+    Plot {
+        /// Head pack.
+        pack: PathBuf,
+        /// Timed phonetic transcription.
+        phones: PathBuf,
+        #[command(flatten)]
+        opts: PhoneOpts,
+        /// Samples per second of the curves.
+        #[arg(long, default_value_t = 200.0)]
+        fps: f64,
+        /// Output .png or .svg.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// A JSON summary of a head pack.
+    Inspect {
+        /// Head pack.
+        pack: PathBuf,
+        /// Write to this file instead of stdout.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let quiet = cli.quiet;
+    let say = |s: String| {
+        if !quiet {
+            eprintln!("{s}");
+        }
+    };
+    let command = cli.command.unwrap_or(Command::Demo {
+        out: PathBuf::from("out"),
+        fps: 25.0,
+        size: (480, 480),
+    });
+    match command {
+        Command::Demo { out, fps, size } => {
+            let fps = timeline::check_fps(fps)?;
+            cmd::demo::run(&out, fps, size, quiet)
+        }
+        Command::Visemes {
+            phones,
+            opts,
+            output,
+        } => {
+            let text = cmd::visemes::run(&opts.to_args(phones), quiet)?;
+            cmd::emit(output.as_deref(), text.as_bytes())
+        }
+        Command::Trace {
+            pack,
+            phones,
+            opts,
+            fps,
+            audio,
+            output,
+        } => {
+            let fps = timeline::check_fps(fps)?;
+            let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
+            let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
+            let dur = cmd::render::duration(&l, audio.as_deref(), fps, quiet)?;
+            let text = cmd::trace::csv(&l, &stream, Clock::covering(dur, fps))?;
+            cmd::emit(output.as_deref(), text.as_bytes())
+        }
+        Command::Pose {
+            pack,
+            viseme,
+            jaw_deg,
+            jaw_ty,
+            jaw_tz,
+            upper,
+            lower,
+            corner,
+            lang,
+            output,
+        } => {
+            let args = cmd::pose::PoseArgs {
+                viseme,
+                jaw_deg,
+                jaw_ty,
+                jaw_tz,
+                upper,
+                lower,
+                corner,
+                lang,
+            };
+            cmd::pose::run(&pack, &args, &output)?;
+            say(format!("wrote {}", output.display()));
+            Ok(())
+        }
+        Command::Render {
+            pack,
+            phones,
+            opts,
+            audio,
+            fps,
+            size,
+            framing,
+            supersample,
+            output,
+        } => {
+            let fps = timeline::check_fps(fps)?;
+            let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
+            let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
+            let args = cmd::render::RenderArgs {
+                audio,
+                fps,
+                size,
+                framing: match framing {
+                    FramingArg::Lower => Framing::LowerFace,
+                    FramingArg::Full => Framing::FullFace,
+                },
+                supersample,
+                quiet,
+            };
+            let r = cmd::render::run(&l, &stream, &args, &output)?;
+            say(format!(
+                "wrote {} ({} frames at {} fps{})",
+                output.display(),
+                r.frames,
+                r.fps,
+                if r.with_audio { ", with audio" } else { "" }
+            ));
+            Ok(())
+        }
+        Command::Export {
+            pack,
+            phones,
+            opts,
+            fps,
+            output,
+        } => {
+            let fps = timeline::check_fps(fps)?;
+            let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
+            let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
+            let clock = Clock::covering(l.phones.end(), fps);
+            cmd::export::run(&l, &stream, clock, &output)?;
+            say(format!(
+                "wrote {} ({} keyframes at {} fps)",
+                output.display(),
+                clock.count,
+                fps
+            ));
+            Ok(())
+        }
+        Command::Plot {
+            pack,
+            phones,
+            opts,
+            fps,
+            output,
+        } => {
+            let fps = timeline::check_fps(fps)?;
+            let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
+            let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
+            cmd::plot::run(&l, &stream, Clock::covering(l.phones.end(), fps), &output)?;
+            say(format!("wrote {}", output.display()));
+            Ok(())
+        }
+        Command::Inspect { pack, output } => {
+            let text = cmd::inspect::run(&pack)?;
+            cmd::emit(output.as_deref(), text.as_bytes())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // --help and --version are not errors.
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("visema-play: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -56,7 +56,7 @@ impl Builder {
     }
 
     fn view_strided(&mut self, bytes: &[u8], target: Option<u32>, stride: Option<usize>) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while self.bin.len() & 3 != 0 {
             self.bin.push(0);
         }
         let mut v = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
@@ -249,13 +249,13 @@ fn build(
         }
         // Each target holds its offset at the animation's largest |weight| (mm), so weights
         // stay in [-1, 1] (viewers and Blender's shape-key sliders expect that range).
-        for k in 0..9 {
+        for (k, scale) in target_scale.iter_mut().enumerate() {
             let m = a
                 .keys
                 .iter()
                 .map(|(_, p)| p.weights()[k].abs())
                 .fold(0.0f32, f32::max);
-            target_scale[k] = if m > 1e-6 { m } else { 1.0 };
+            *scale = if m > 1e-6 { m } else { 1.0 };
         }
         let mut joints = Vec::with_capacity(nv * 4);
         let mut weights = Vec::with_capacity(nv * 4);
@@ -456,9 +456,7 @@ fn build(
                 prev = q;
                 rots.extend_from_slice(&q.to_array());
                 let w = p.weights();
-                for k in 0..9 {
-                    weights.push(w[k] / target_scale[k]);
-                }
+                weights.extend(w.iter().zip(&target_scale).map(|(w, s)| w / s));
             }
             if !times.is_empty() {
                 let tv = b.floats(&times, None);
@@ -489,7 +487,7 @@ fn build(
     doc["meshes"] = json!([mesh]);
     doc["accessors"] = json!(b.accessors);
     doc["bufferViews"] = json!(b.views);
-    while b.bin.len() % 4 != 0 {
+    while b.bin.len() & 3 != 0 {
         b.bin.push(0);
     }
     doc["buffers"] = json!([{"byteLength": b.bin.len()}]);

@@ -36,8 +36,8 @@ pub fn quantize(rgb: &[u8]) -> (Vec<u8>, Vec<u8>) {
         let b = &mut hist[k];
         b.key = k as u16;
         b.count += 1;
-        for c in 0..3 {
-            b.sum[c] += p[c] as u64;
+        for (sum, &v) in b.sum.iter_mut().zip(p) {
+            *sum += v as u64;
         }
     }
     let mut bins: Vec<Bin> = hist.into_iter().filter(|b| b.count > 0).collect();
@@ -83,8 +83,8 @@ pub fn quantize(rgb: &[u8]) -> (Vec<u8>, Vec<u8>) {
         let mut n = 0u64;
         for b in &bins[s..e] {
             n += b.count as u64;
-            for c in 0..3 {
-                sum[c] += b.sum[c];
+            for (s, v) in sum.iter_mut().zip(b.sum) {
+                *s += v;
             }
             index_of[b.key as usize] = i as u8;
         }

@@ -282,14 +282,19 @@ mod tests {
     #[test]
     fn bad_sizes_are_errors() {
         let pack = testmesh::sphere_head(8);
-        let mut o = RenderOptions::default();
-        o.width = 0;
+        let o = RenderOptions {
+            width: 0,
+            ..RenderOptions::default()
+        };
         assert!(matches!(
             Renderer::new(&pack, &o),
             Err(RenderError::Size(0, _))
         ));
-        o.width = 10;
-        o.supersample = 9;
+        let o = RenderOptions {
+            width: 10,
+            supersample: 9,
+            ..RenderOptions::default()
+        };
         assert!(matches!(
             Renderer::new(&pack, &o),
             Err(RenderError::Supersample(9))

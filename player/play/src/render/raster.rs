@@ -123,7 +123,9 @@ pub fn draw_triangle(buf: &mut VisBuffer, tri_id: u32, clip: [Vec4; 3]) {
             l[order[2]] = e2 * inv_area;
             let depth = l[0] * z[0] + l[1] * z[1] + l[2] * z[2];
             let idx = row + px;
-            if !(depth < buf.depth[idx]) || depth > 1.0 {
+            // NaN depths never win.
+            if depth.partial_cmp(&buf.depth[idx]) != Some(core::cmp::Ordering::Less) || depth > 1.0
+            {
                 continue;
             }
             // Perspective correction: interpolate attribute/w and 1/w.
