@@ -269,7 +269,7 @@ struct PhoneRec {
 struct Span {
     start: f64,
     end: f64,
-    phone: Option<u32>,
+    phone: Option<usize>,
     viseme: Option<u16>,
     target_s: f64,
     release_s: f64,
@@ -292,6 +292,10 @@ pub struct Stream<'p> {
     player: &'p Player,
     strict: bool,
     phones: Vec<PhoneRec>,
+    /// How many phones [`Stream::discard_before`] dropped from the front of `phones`.
+    phone_base: usize,
+    /// Targets were dropped from the front: before the first kept target, hold it.
+    trimmed: bool,
     units: Vec<Unit>,
     spans: Vec<Span>,
     resolved: usize,
@@ -310,6 +314,8 @@ impl<'p> Stream<'p> {
             player,
             strict: options.strict,
             phones: Vec::new(),
+            phone_base: 0,
+            trimmed: false,
             units: Vec::new(),
             spans: Vec::new(),
             resolved: 0,
@@ -332,7 +338,7 @@ impl<'p> Stream<'p> {
     /// context is now complete. Errors leave the stream unchanged (module docs list the
     /// behaviour for odd input). Cost: O(log phones + max_cluster); allocates the label.
     pub fn push(&mut self, label: &str, start_s: f64, end_s: f64) -> Result<(), StreamError> {
-        let index = self.phones.len();
+        let index = self.phone_base + self.phones.len();
         if self.finished {
             return Err(StreamError::Finished { index });
         }
@@ -395,7 +401,7 @@ impl<'p> Stream<'p> {
             self.resolve();
             return Ok(());
         }
-        let phone = Some(index as u32);
+        let phone = Some(index);
         match lookup {
             Lookup::Pause => self.add_silence(start, end),
             Lookup::Unknown => {
@@ -441,7 +447,7 @@ impl<'p> Stream<'p> {
         self.finished
     }
 
-    fn add_unit(&mut self, unit: Unit, start: f64, end: f64, phone: Option<u32>) {
+    fn add_unit(&mut self, unit: Unit, start: f64, end: f64, phone: Option<usize>) {
         self.units.push(unit);
         self.spans.push(Span {
             start,
@@ -588,7 +594,11 @@ impl<'p> Stream<'p> {
             };
         }
         match crate::trajectory::bracket(&self.targets, t_s) {
-            crate::trajectory::Bracket::Before => Ok(None),
+            crate::trajectory::Bracket::Before => Ok(if self.trimmed {
+                Some(self.targets[0].disp)
+            } else {
+                None
+            }),
             crate::trajectory::Bracket::At(k) => match self.targets.get(k + 1) {
                 Some(b) => Ok(Some(crate::trajectory::between(&self.targets[k], b, t_s))),
                 None => Ok(Some(self.targets[k].disp)),
@@ -631,7 +641,7 @@ impl<'p> Stream<'p> {
                     _ => None,
                 };
                 return Some(SegmentAt {
-                    phone_index: s.phone.map(|p| p as usize),
+                    phone_index: s.phone,
                     phone: self.label(s.phone),
                     start_s: s.start,
                     end_s: s.end,
@@ -642,7 +652,7 @@ impl<'p> Stream<'p> {
         let k = self.phones.partition_point(|p| p.start <= t_s);
         let p = self.phones.get(k.checked_sub(1)?)?;
         (t_s < p.end).then_some(SegmentAt {
-            phone_index: Some(k - 1),
+            phone_index: Some(self.phone_base + k - 1),
             phone: p.label.as_str(),
             start_s: p.start,
             end_s: p.end,
@@ -650,9 +660,10 @@ impl<'p> Stream<'p> {
         })
     }
 
-    fn label(&self, phone: Option<u32>) -> &str {
+    fn label(&self, phone: Option<usize>) -> &str {
         phone
-            .and_then(|p| self.phones.get(p as usize))
+            .and_then(|p| p.checked_sub(self.phone_base))
+            .and_then(|p| self.phones.get(p))
             .map(|p| p.label.as_str())
             .unwrap_or("_")
     }
@@ -669,7 +680,7 @@ impl<'p> Stream<'p> {
                     Unit::Phone { .. } => table.visemes.get(s.viseme? as usize)?.name.as_str(),
                 };
                 Some(TimedViseme {
-                    phone_index: s.phone.map(|p| p as usize),
+                    phone_index: s.phone,
                     phone: self.label(s.phone),
                     start_s: s.start,
                     end_s: s.end,
@@ -690,9 +701,60 @@ impl<'p> Stream<'p> {
         &self.warnings
     }
 
-    /// How many phones were accepted.
+    /// How many phones were accepted (including discarded ones).
     pub fn phone_count(&self) -> usize {
-        self.phones.len()
+        self.phone_base + self.phones.len()
+    }
+
+    /// Takes the warnings collected so far (a long-running stream can empty them this way).
+    pub fn take_warnings(&mut self) -> Vec<Warning> {
+        core::mem::take(&mut self.warnings)
+    }
+
+    /// Frees what is no longer needed to answer [`pose_at`](Self::pose_at) for times at or
+    /// after `t_s`: for a long-running stream (a video call), call it now and then with a time
+    /// that will not be asked again. Poses at or after `t_s` are unchanged (bit for bit); an
+    /// earlier time is answered with the first kept target held, and `segment_at` and
+    /// `visemes` no longer list what was dropped. Keeps the context the undecided phones still
+    /// need. Phone indices keep counting from the start. Cost: O(what is kept) for the moves.
+    pub fn discard_before(&mut self, t_s: f64) {
+        if t_s.is_nan() {
+            return;
+        }
+        let kt = self.targets.partition_point(|x| x.time_s <= t_s);
+        let drop_t = kt.saturating_sub(1);
+        // Units: every unit ending after t_s stays, and so does the context (up to
+        // max_cluster + 1 units back) that the first undecided unit may still look at.
+        let ctx = self.player.table().max_cluster as usize + 2;
+        let keep_ctx = self.resolved.saturating_sub(ctx);
+        let first_live = self.spans.partition_point(|s| s.end <= t_s);
+        let drop_u = keep_ctx.min(first_live);
+        // Phones: those before the first kept unit's phone that also ended before t_s.
+        let first_ref = self.spans[drop_u..]
+            .iter()
+            .find_map(|s| s.phone)
+            .unwrap_or(usize::MAX);
+        let ended = self.phones.partition_point(|p| p.end <= t_s) + self.phone_base;
+        let drop_p = ended
+            .min(first_ref)
+            .saturating_sub(self.phone_base)
+            .min(self.phones.len());
+        if drop_t > 0 {
+            self.targets.drain(..drop_t);
+            self.trimmed = true;
+        }
+        if drop_u > 0 {
+            self.units.drain(..drop_u);
+            self.spans.drain(..drop_u);
+            self.resolved -= drop_u;
+            if let Some(s) = self.silence.as_mut() {
+                s.unit = s.unit.and_then(|u| u.checked_sub(drop_u));
+            }
+        }
+        if drop_p > 0 {
+            self.phones.drain(..drop_p);
+            self.phone_base += drop_p;
+        }
     }
 
     /// The end of the last pushed phone, s (`-inf` before any).

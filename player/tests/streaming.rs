@@ -300,3 +300,56 @@ fn the_corpus_plays_strictly() {
         }
     }
 }
+
+/// Reads ../shared. A long-running stream (the whole corpus back to back, about half a minute of
+/// speech) that discards the past as it goes gives the same frames as the batch, bit for bit,
+/// and keeps its memory bounded.
+#[test]
+fn long_stream_discarding_the_past_equals_batch() {
+    let p = player(2.0);
+    let mut all: Vec<(String, f64, f64)> = Vec::new();
+    let mut offset = 0.0;
+    for (_, phones) in espeak_corpus() {
+        for (l, a, b) in &phones {
+            all.push((l.clone(), a + offset, b + offset));
+        }
+        offset += phones.last().unwrap().2 + 0.05;
+    }
+    let batch = p
+        .batch(
+            all.iter().map(|(l, a, b)| (l.as_str(), *a, *b)),
+            StreamOptions::default(),
+        )
+        .unwrap();
+    let mut s = p.stream();
+    let mut t = -0.2f64;
+    let mut frames = 0;
+    let mut max_targets = 0;
+    for (l, a, b) in &all {
+        s.push(l, *a, *b).unwrap();
+        while let Ok(pose) = s.pose_at(t) {
+            assert_eq!(pose, batch.pose_at(t).unwrap(), "at {t} s");
+            let seg = s.segment_at(t);
+            assert_eq!(seg, batch.segment_at(t), "segment at {t} s");
+            s.discard_before(t - 0.25);
+            max_targets = max_targets.max(s.targets().len());
+            t += 1.0 / 60.0;
+            frames += 1;
+        }
+    }
+    s.finish();
+    while t < offset + 0.3 {
+        assert_eq!(s.pose_at(t).unwrap(), batch.pose_at(t).unwrap(), "tail {t}");
+        s.discard_before(t - 0.25);
+        t += 1.0 / 60.0;
+        frames += 1;
+    }
+    assert!(frames > 1500, "{frames}");
+    assert_eq!(s.phone_count(), all.len());
+    assert!(
+        max_targets < 40,
+        "memory bounded: {max_targets} targets kept at most (batch has {})",
+        batch.targets().len()
+    );
+    assert!(batch.targets().len() > 500);
+}
