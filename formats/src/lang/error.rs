@@ -23,8 +23,11 @@ pub enum LangError {
     Toml {
         /// The name given to the parser (file name) for messages.
         name: String,
+        /// 1-based line.
         line: usize,
+        /// 1-based column, in characters.
         column: usize,
+        /// What is wrong (from the TOML parser or the schema check).
         message: String,
     },
     /// The table is well-formed but breaks a rule of SPEC.md (unknown viseme, duplicate phone,
@@ -34,11 +37,13 @@ pub enum LangError {
         location(line, column)
     )]
     Invalid {
+        /// The part of the table at fault.
         item: Item,
         /// 1-based line of the item in the TOML source, 0 when the table did not come from TOML.
         line: usize,
         /// 1-based column, 0 when unknown.
         column: usize,
+        /// The rule broken, with the offending value.
         message: String,
     },
     /// The binary form is truncated, corrupt or hostile.
@@ -46,6 +51,7 @@ pub enum LangError {
     Binary {
         /// Byte offset in the binary where the problem was found.
         offset: usize,
+        /// What is wrong there.
         what: &'static str,
     },
 }
