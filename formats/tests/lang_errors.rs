@@ -193,6 +193,18 @@ fn validation_errors_name_the_item_and_line() {
             "reserved",
         ),
         (
+            "closure = true",
+            "closure = true\naperture_mm = 1.0",
+            "name = \"p1\"",
+            "closure already",
+        ),
+        (
+            "at = [0.1, 0.7]",
+            "at = [0.1, 0.7]\naperture_mm = -1",
+            "name = \"p1\"",
+            "aperture_mm",
+        ),
+        (
             "reference_mouth_width_mm = 50.0",
             "reference_mouth_width_mm = 5.0",
             "reference_mouth_width_mm",

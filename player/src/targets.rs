@@ -5,7 +5,8 @@
 //! Per viseme, [`build`] scales the table's displacements (mm, head frame, reference face) by
 //! the head's mouth width over the table's reference width and, for `closure` visemes, solves
 //! the lips' vertical targets so that the inner-lip aperture of *this* mesh is exactly zero at
-//! the target (the mesh may rest with the lips apart or touching). A unit of speech then gives
+//! the target (the mesh may rest with the lips apart or touching); visemes with an
+//! `aperture_mm` (labiodental contact) get exactly that aperture, scaled. A unit of speech then gives
 //! one target per instant of its viseme ([`Target`]); pauses give rest targets.
 
 use alloc::vec::Vec;
@@ -57,7 +58,9 @@ pub fn build(
                 }
             }
             if v.closure {
-                disp = close_lips(&disp, geometry, rig);
+                disp = set_aperture(&disp, 0.0, geometry, rig);
+            } else if let Some(a) = v.aperture_mm {
+                disp = set_aperture(&disp, a * scale, geometry, rig);
             }
             let mut at = [0.0f32; 2];
             let count = v.at.len().clamp(1, 2);
@@ -74,10 +77,16 @@ pub fn build(
 }
 
 /// The displacements with P1 and P3 moved vertically (equally, in the pose's lip components)
-/// so that the lip pair meets: aperture exactly 0 for the jaw pose the targets give.
-fn close_lips(disp: &[[f32; 3]; 4], geometry: &JawGeometry, rig: &DeformRig) -> [[f32; 3]; 4] {
+/// so that the lip pair's aperture is exactly `aperture` mm for the jaw pose the targets give
+/// (0: the lips meet).
+fn set_aperture(
+    disp: &[[f32; 3]; 4],
+    aperture: f32,
+    geometry: &JawGeometry,
+    rig: &DeformRig,
+) -> [[f32; 3]; 4] {
     let mut pose = geometry.solve(disp);
-    rig.set_aperture(&mut pose, 0.0);
+    rig.set_aperture(&mut pose, aperture);
     let mut out = *disp;
     out[0] = pose.upper;
     out[2] = geometry.lower_lip_displacement(&pose);

@@ -404,3 +404,32 @@ fn the_pack_can_carry_its_language() {
         "en-US"
     );
 }
+
+/// Labiodentals: the lower lip reaches the upper incisors on any mesh: the aperture at the /f/
+/// target is the table's `aperture_mm` (scaled), whatever the rest gap.
+#[test]
+fn labiodental_contact_is_exact_whatever_the_rest_gap() {
+    for (gap, width) in [(0.0, 50.0), (6.0, 50.0), (3.0, 40.0)] {
+        let pack = head(gap, width);
+        let p = Player::new(&pack, common::pt()).unwrap();
+        let want = 2.0 * p.target_scale();
+        let s = p
+            .batch(
+                [("a", 0.0, 0.15), ("f", 0.15, 0.25), ("ɐ", 0.25, 0.4)],
+                StreamOptions::default(),
+            )
+            .unwrap();
+        let f = s.visemes().find(|v| v.phone == "f").unwrap();
+        assert_eq!(f.viseme, "f1");
+        let (mut pos, mut nrm) = (p.rest_positions().to_vec(), p.rest_normals().to_vec());
+        for t in [f.target_s, f.release_s] {
+            p.deform(&s.pose_at(t).unwrap(), &mut pos, &mut nrm)
+                .unwrap();
+            let a = aperture_of(&pack, &pos);
+            assert!(
+                (a - want).abs() < 1e-4,
+                "gap {gap}: aperture {a} mm, want {want}"
+            );
+        }
+    }
+}

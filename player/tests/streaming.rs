@@ -351,5 +351,9 @@ fn long_stream_discarding_the_past_equals_batch() {
         "memory bounded: {max_targets} targets kept at most (batch has {})",
         batch.targets().len()
     );
-    assert!(batch.targets().len() > 5 * max_targets, "{}", batch.targets().len());
+    assert!(
+        batch.targets().len() > 5 * max_targets,
+        "{}",
+        batch.targets().len()
+    );
 }

@@ -102,7 +102,7 @@ impl LanguageTable {
         w.len16(self.visemes.len());
         for v in &self.visemes {
             w.str(&v.name);
-            w.u8(v.closure as u8);
+            w.u8(v.closure as u8 | (v.aperture_mm.is_some() as u8) << 1);
             w.u8(v.at.len().min(255) as u8);
             for &a in v.at.iter().take(255) {
                 w.f32(a);
@@ -111,6 +111,9 @@ impl LanguageTable {
                 for &c in t {
                     w.f32(c);
                 }
+            }
+            if let Some(a) = v.aperture_mm {
+                w.f32(a);
             }
         }
         w.len16(self.classes.len());
@@ -199,11 +202,11 @@ impl LanguageTable {
         for _ in 0..n {
             let name = r.str()?;
             let flags_at = r.pos;
-            let closure = match r.u8()? {
-                0 => false,
-                1 => true,
-                _ => return Err(err(flags_at, "unknown viseme flags")),
-            };
+            let flags = r.u8()?;
+            if flags & !3 != 0 {
+                return Err(err(flags_at, "unknown viseme flags"));
+            }
+            let closure = flags & 1 != 0;
             let na = r.u8()? as usize;
             if na == 0 || na > 2 {
                 return Err(err(r.pos - 1, "viseme needs 1 or 2 instants"));
@@ -218,9 +221,11 @@ impl LanguageTable {
                     *c = r.f32()?;
                 }
             }
+            let aperture_mm = if flags & 2 != 0 { Some(r.f32()?) } else { None };
             visemes.push(Viseme {
                 name,
                 closure,
+                aperture_mm,
                 at,
                 targets,
             });

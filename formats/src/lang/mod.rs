@@ -142,6 +142,11 @@ pub struct Viseme {
     /// Bilabial closure: the player makes the inner-lip aperture exactly zero at this viseme's
     /// targets, whatever the mesh's rest aperture.
     pub closure: bool,
+    /// A lip contact other than closure (labiodentals: the lower lip against the upper
+    /// incisors): the player sets the inner-lip aperture at the target to exactly this many mm
+    /// (for the reference face; scaled like the targets), whatever the mesh's rest aperture.
+    /// `None` for free visemes. Never set together with `closure`.
+    pub aperture_mm: Option<f32>,
     /// The instants (one, or two for a held target such as a bilabial closure) at which the
     /// targets are reached, as fractions of the phone's duration in [0, 1), strictly increasing.
     pub at: Vec<f32>,

@@ -63,6 +63,7 @@ struct RawViseme {
     name: Spanned<String>,
     #[serde(default)]
     closure: bool,
+    aperture_mm: Option<f32>,
     at: Vec<f32>,
     p1: [f32; 3],
     p2: [f32; 3],
@@ -168,6 +169,7 @@ impl LanguageTable {
             visemes.push(Viseme {
                 name: v.name.get_ref().clone(),
                 closure: v.closure,
+                aperture_mm: v.aperture_mm,
                 at: v.at.clone(),
                 targets: [v.p1, v.p2, v.p3, v.p4],
             });

@@ -130,6 +130,23 @@ impl LanguageTable {
                     format!("viseme {:?} is defined twice", v.name),
                 ));
             }
+            if let Some(a) = v.aperture_mm {
+                if !(a.is_finite() && (0.0..=30.0).contains(&a)) {
+                    return Err(invalid(
+                        item,
+                        format!("viseme {:?}: aperture_mm = {a} is not in [0, 30]", v.name),
+                    ));
+                }
+                if v.closure {
+                    return Err(invalid(
+                        item,
+                        format!(
+                            "viseme {:?}: closure already sets the aperture to 0",
+                            v.name
+                        ),
+                    ));
+                }
+            }
             if v.at.is_empty() || v.at.len() > 2 {
                 return Err(invalid(
                     item,
