@@ -8,9 +8,10 @@
 //!   halves): 1 for the chin and the face below the lower lip, 0 for the nose, cheeks and
 //!   skull. `δu = 0.4 W / r`, `δd = 0.8 W / r` (`W` the mouth width, `r` the corner's distance
 //!   to the TMJ): an angular band spreads the jaw's rotation evenly (the displacement and the
-//!   band's width both grow with the distance to the TMJ). The weight fades to 0 behind the TMJ
-//!   (over 0.3 W) and down the neck (from 0.1 h to 0.9 h below the chin, `h` the mouth-to-chin
-//!   height), so the back of the head and the neck stay.
+//!   band's width both grow with the distance to the TMJ). The weight fades to 0 from `h + W/2`
+//!   in front of the TMJ back to it and down the neck (from 0.1 h to 1.6 h below the chin, `h`
+//!   the mouth-to-chin height), so the back of the head and the neck stay; the fades are longer
+//!   than the jaw moves those places at 30°, so they cannot fold the skin.
 //! * Skin near the mouth: the lip decides. The lower lip is 1 on the midline and the upper lip 0;
 //!   towards the corners both tend to the band (`1 - g (1 - band)` and `g band`, with
 //!   `g = smoothstep(|x| / (W/2))`), which is 0.5 at the corner where the lips join, so the
@@ -77,9 +78,11 @@ impl JawModel {
         } else {
             0.5 - 0.5 * smoothstep((phi - phi_c) / du)
         };
-        let back = smoothstep((p.y - t.y) / (0.3 * w));
+        // The fades are long enough that the jaw's displacement (about the distance to the TMJ
+        // times the angle) never exceeds their length: no fold where they act.
         let h = (self.origin.z - self.chin.z).max(1.0);
-        let neck = 1.0 - smoothstep(((self.chin.z - 0.1 * h) - p.z) / (0.8 * h));
+        let back = smoothstep((p.y - t.y) / (h + 0.5 * w));
+        let neck = 1.0 - smoothstep(((self.chin.z - 0.1 * h) - p.z) / (1.5 * h));
         band * back * neck
     }
 

@@ -386,7 +386,7 @@ pub fn find(
                 .ok_or_else(|| refuse(file, "p1", "no upper lip above the mouth line"))?;
             Landmark {
                 name: "p1",
-                point: Vec3::new(x_mid, prof.y(j).unwrap_or(valley.level), prof.z(j)),
+                point: Vec3::new(x_mid, prof.y(j).unwrap_or(valley.front), prof.z(j)),
                 method: "detected: first ridge of the sagittal profile above the mouth line"
                     .to_string(),
             }
@@ -399,7 +399,7 @@ pub fn find(
                 .ok_or_else(|| refuse(file, "p3", "no lower lip below the mouth line"))?;
             Landmark {
                 name: "p3",
-                point: Vec3::new(x_mid, prof.y(j).unwrap_or(valley.level), prof.z(j)),
+                point: Vec3::new(x_mid, prof.y(j).unwrap_or(valley.front), prof.z(j)),
                 method: "detected: first ridge of the sagittal profile below the mouth line"
                     .to_string(),
             }
@@ -469,7 +469,7 @@ pub fn find(
         Some(p) => p,
         None => Landmark {
             name: "tmj",
-            point: Vec3::new(x_mid, valley.level - 2.0 * h, z_mouth + 0.7 * h),
+            point: Vec3::new(x_mid, valley.front - 2.0 * h, z_mouth + 0.7 * h),
             method: "detected: head proportions (2.0 h behind the lips, 0.7 h above the mouth line, h = mouth line to chin)".to_string(),
         },
     };
@@ -483,7 +483,7 @@ pub fn find(
         midline: Midline {
             x_mid,
             z_mouth,
-            level: valley.level,
+            level: valley.front,
             prominence: valley.prominence,
             nose_tip: Some(tip),
             z_subnasale,

@@ -56,7 +56,7 @@ pub use load::{MeshFormat, SourceMesh, load_mesh_bytes, load_mesh_file};
 pub use report::Report;
 
 /// Options of a bake. `Default` is: unit inferred (OBJ) or metres (glTF), `+y` up, `+z`
-/// forward, roles guessed from names, landmarks detected, gap-filling joining triangles dropped.
+/// forward, roles guessed from names, landmarks detected, all triangles kept.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BakeOptions {
     /// Mesh unit (overrides inference and glTF's metres).
@@ -71,9 +71,10 @@ pub struct BakeOptions {
     pub landmarks: Option<LandmarksFile>,
     /// Name of the landmarks file, for errors.
     pub landmarks_name: Option<String>,
-    /// Keep the joining triangles that fill the gap between the lips (they then stretch when
-    /// the mouth opens) instead of dropping them.
-    pub keep_joining: bool,
+    /// Drop the joining triangles that fill a gap between the lips (MediaPipe-style filled
+    /// mouths) from the pack's mesh, so nothing stretches across the opening mouth. Off by
+    /// default: the rig already moves the two lips apart, and dropping leaves a hole at rest.
+    pub drop_joining: bool,
 }
 
 /// Everything a bake produces.
@@ -136,6 +137,43 @@ impl Timer {
             ms: ms(self.t),
         });
         self.t = Instant::now();
+    }
+}
+
+/// Refuses a "mouth" whose proportions no head has (usually wrong axes or unit).
+fn check_plausible(
+    file: &str,
+    fc: &frame::FrameChoice,
+    found: &landmarks::Found,
+    line: &mouthline::MouthLine,
+) -> Result<(), BakeError> {
+    let w = 2.0 * line.half_width;
+    let h = fc.head_height_mm;
+    let front = line.y_at(line.x_mid);
+    let why = if !(12.0..=120.0).contains(&w) || w > 0.5 * h {
+        Some(format!("a mouth {w:.0} mm wide on a head {h:.0} mm tall"))
+    } else if line.length_mm > 2.0 * w {
+        Some(format!(
+            "a mouth line {:.0} mm long for a mouth {w:.0} mm wide",
+            line.length_mm
+        ))
+    } else if (found.p1.point.y - front).abs() > 0.5 * w
+        || (found.p3.point.y - front).abs() > 0.5 * w
+    {
+        Some("lips far in front of or behind the mouth line".to_string())
+    } else if found.midline.z_mouth - found.p4.point.z > 3.0 * w {
+        Some("a chin more than three mouth widths below the mouth".to_string())
+    } else {
+        None
+    };
+    match why {
+        Some(why) => Err(BakeError::NoMouth {
+            file: file.to_string(),
+            reason: format!(
+                "what looks like a mouth is implausible ({why}); check --up, --forward and --unit, or give the landmarks"
+            ),
+        }),
+        None => Ok(()),
     }
 }
 
@@ -281,17 +319,22 @@ pub fn bake_with_progress(
         reason: format!("{reason}; check --up/--forward, or give p1, p2, p3 in a landmarks file"),
     })?;
     warnings.extend(line.warnings.iter().cloned());
+    check_plausible(file, &fc, &found, &line)?;
     timer.lap("mouthline");
 
     progress("welding and linking the mesh");
     let topo = topology::Topology::build(&work, &src.indices, &skin_tris);
     timer.lap("topology");
     let seam_eps = 0.1 * (found.p1.point.z - found.p3.point.z).abs().max(1.0) / 2.0;
-    let cut = mouthline::cut(&line, &topo, &src.indices, &skin_tris, seam_eps);
-    if cut.seam_vertices > 0 {
+    let lip_h = (found.p1.point.z - line.z_at(line.x_mid))
+        .min(line.z_at(line.x_mid) - found.p3.point.z)
+        .max(0.5);
+    let cut = mouthline::cut(&line, &topo, &src.indices, &skin_tris, seam_eps, lip_h);
+    if cut.kind == mouthline::MouthKind::Seam {
         warnings.push(format!(
-            "the lips share {} vertices along the mouth line (closed seam): the triangles there will stretch when the mouth opens",
-            cut.seam_vertices
+            "the lips meet in a closed seam ({} shared vertices, {} triangles across the line): they separate in the rig but those triangles stretch when the mouth opens",
+            cut.seam_vertices,
+            cut.joining.len()
         ));
     }
     let mut skin_weld = vec![false; topo.count];
@@ -509,10 +552,10 @@ pub fn bake_with_progress(
             .max(0.1),
         vertices: Vec::new(),
     };
-    let dropped: Vec<u32> = if opts.keep_joining {
-        Vec::new()
-    } else {
+    let dropped: Vec<u32> = if opts.drop_joining {
         cut.fill.clone()
+    } else {
+        Vec::new()
     };
     let mesh = pack::mesh(src, &parts, &dropped);
     let mut params = vec![

@@ -44,9 +44,10 @@ struct Cli {
     /// tongue, eyes, other (repeatable).
     #[arg(long = "role", value_name = "NAME=ROLE")]
     roles: Vec<String>,
-    /// Keep the triangles that fill the gap between the lips (default: drop them).
+    /// Drop the triangles that fill a gap between the lips (they stretch across the opening
+    /// mouth; dropping them leaves a hole at rest).
     #[arg(long)]
-    keep_joining: bool,
+    drop_joining: bool,
     /// No progress lines on stderr.
     #[arg(short, long)]
     quiet: bool,
@@ -67,7 +68,7 @@ fn option_err(file: &Path, reason: String) -> BakeError {
 
 fn options(cli: &Cli) -> Result<BakeOptions, BakeError> {
     let mut opts = BakeOptions {
-        keep_joining: cli.keep_joining,
+        drop_joining: cli.drop_joining,
         ..BakeOptions::default()
     };
     if let Some(u) = &cli.unit {

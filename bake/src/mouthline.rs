@@ -48,6 +48,9 @@ pub struct Valley {
     pub z_upper: f32,
     /// z where the depth climbs back to `level` below the valley.
     pub z_lower: f32,
+    /// Depth of the lips' front at the valley: the shallower of the first samples past the two
+    /// crossings (for a slit into a cavity `level` lies in the jump; this is on the lip).
+    pub front: f32,
 }
 
 /// Analyses a column of depths `col[j]` at `z = z0 + j * step` (`NaN` = miss, read as `floor`).
@@ -113,6 +116,8 @@ pub fn analyse_column(
     } else {
         z0
     };
+    let wall_up = if ju + 1 < n { y(ju + 1) } else { y(ju) };
+    let wall_dn = if jd > 0 { y(jd - 1) } else { y(jd) };
     Some(Valley {
         j_min: jm,
         prominence: prom,
@@ -120,6 +125,7 @@ pub fn analyse_column(
         level,
         z_upper,
         z_lower,
+        front: wall_up.min(wall_dn),
     })
 }
 
@@ -134,6 +140,8 @@ pub struct LinePoint {
     pub y: f32,
     /// Valley prominence there, mm.
     pub prominence: f32,
+    /// Height of the gap between the lips there (between the half-prominence crossings), mm.
+    pub gap: f32,
 }
 
 /// What kind of mouth the line runs through.
@@ -229,6 +237,7 @@ impl MouthLine {
             z: 0.0,
             y: 0.0,
             prominence: 0.0,
+            gap: 0.0,
         })
     }
 
@@ -270,8 +279,9 @@ pub fn trace(surface: &Surface, seed: &TraceSeed) -> Result<MouthLine, String> {
                     sides[side].push(LinePoint {
                         x: grid.x(i),
                         z: v.z_center,
-                        y: v.level,
+                        y: v.front,
                         prominence: v.prominence,
+                        gap: v.z_upper - v.z_lower,
                     });
                 }
                 _ => {
@@ -330,6 +340,10 @@ pub const FILL_LATERAL_FRACTION: f32 = 0.9;
 /// Vertices on the line within this fraction of the half width count as a closed seam (nearer
 /// the corners the lips meet in every mouth).
 pub const SEAM_LATERAL_FRACTION: f32 = 0.8;
+/// Gap fill triangles span at least this fraction of the gap between the lips (the valley's
+/// height at half prominence) vertically (median); shorter ones cross a crease between vertex
+/// rows: a closed seam.
+pub const FILL_MIN_SPAN: f32 = 0.6;
 
 /// The mesh side of the mouth line.
 #[derive(Clone, Debug, PartialEq)]
@@ -369,19 +383,24 @@ pub fn blocked(line: &MouthLine, depth_mm: f32, a: Vec3, b: Vec3) -> bool {
     c.x > l.x && c.x < r.x && c.y >= line.y_at(c.x) - depth_mm
 }
 
-/// Finds the joining triangles among the skin triangles `tris`. Cost: O(triangles).
+/// Finds the joining triangles among the skin triangles `tris`; `lip_height_mm` is the smaller
+/// of the two lip heights (P1 and P3 from the line). Cost: O(triangles).
 pub fn cut(
     line: &MouthLine,
     topo: &Topology,
     indices: &[u32],
     tris: &[u32],
     seam_eps_mm: f32,
+    lip_height_mm: f32,
 ) -> MouthCut {
     let depth_mm = CUT_DEPTH_FRACTION * 2.0 * line.half_width;
+    // On the line: closer than the given tolerance or than 30 % of the gap there (the valley
+    // centre of a crease between unequal lips sits a little off its bottom).
+    let eps_at = |x: f32| seam_eps_mm.max(0.3 * line.interp(x, |p| p.gap));
     let on_line = |w: u32| {
         let p = topo.pos[w as usize];
         let (d, inside) = side_of(line, depth_mm, p);
-        inside && d.abs() < seam_eps_mm
+        inside && d.abs() < eps_at(p.x)
     };
     let mut joining = Vec::new();
     let mut fill = Vec::new();
@@ -400,8 +419,8 @@ pub fn cut(
             let d = p.map(|q| side_of(line, depth_mm, q).0);
             let cx = (p[0].x + p[1].x + p[2].x) / 3.0;
             let central = (cx - line.x_mid).abs() < FILL_LATERAL_FRACTION * line.half_width;
-            if central && d.iter().any(|&v| v > seam_eps_mm) && d.iter().any(|&v| v < -seam_eps_mm)
-            {
+            let eps = eps_at(cx);
+            if central && d.iter().any(|&v| v > eps) && d.iter().any(|&v| v < -eps) {
                 fill.push(t);
             }
         }
@@ -417,20 +436,43 @@ pub fn cut(
             let mut up = false;
             let mut dn = false;
             for &n in topo.neighbours(v) {
-                let (d, inside) = side_of(line, depth_mm, topo.pos[n as usize]);
-                if inside && d > seam_eps_mm {
+                let q = topo.pos[n as usize];
+                let (d, inside) = side_of(line, depth_mm, q);
+                if inside && d > eps_at(q.x) {
                     up = true;
                 }
-                if inside && d < -seam_eps_mm {
+                if inside && d < -eps_at(q.x) {
                     dn = true;
                 }
             }
             up && dn
         })
         .count();
+    // Triangles filling a gap reach across it, from one lip's wall of the valley to the other
+    // (MediaPipe's span 90 % of it); those across a crease between two vertex rows stay near
+    // the bottom: the lips meet in a seam there.
+    let _ = lip_height_mm;
+    let mut spans: Vec<f32> = fill
+        .iter()
+        .map(|&t| {
+            let q = [0, 1, 2].map(|k| {
+                let i = indices[t as usize * 3 + k] as usize;
+                topo.pos[topo.weld[i] as usize]
+            });
+            let z = q.map(|p| p.z);
+            let cx = (q[0].x + q[1].x + q[2].x) / 3.0;
+            let gap = line.interp(cx, |p| p.gap).max(1e-3);
+            (z[0].max(z[1]).max(z[2]) - z[0].min(z[1]).min(z[2])) / gap
+        })
+        .collect();
+    spans.sort_by(f32::total_cmp);
+    let median_span = spans.get(spans.len() / 2).copied().unwrap_or(0.0);
+    if !fill.is_empty() && median_span < FILL_MIN_SPAN {
+        fill.clear();
+    }
     let kind = if !fill.is_empty() {
         MouthKind::Filled
-    } else if seam_vertices > 0 {
+    } else if seam_vertices > 0 || !joining.is_empty() {
         MouthKind::Seam
     } else {
         MouthKind::Gap

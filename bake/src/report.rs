@@ -22,7 +22,7 @@ pub struct Counts {
     pub vertices: usize,
     /// Triangles read from the file.
     pub triangles: usize,
-    /// Triangles in the pack (joining triangles that only filled the gap are dropped).
+    /// Triangles in the pack (fewer with `--drop-joining`).
     pub triangles_written: usize,
     /// Distinct positions (vertices welded across UV/normal seams).
     pub welded_vertices: usize,
@@ -83,7 +83,7 @@ pub struct MouthReport {
     /// Joining triangles that fill the gap between the lips (from one lip to the other, away
     /// from the corners).
     pub gap_fill_triangles: usize,
-    /// Joining triangles dropped from the pack (the gap fill, unless `--keep-joining`).
+    /// Joining triangles dropped from the pack (the gap fill, with `--drop-joining`).
     pub dropped_triangles: usize,
     /// Vertices on the line shared by both lips (closed seam).
     pub seam_vertices: usize,

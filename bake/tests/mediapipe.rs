@@ -60,8 +60,8 @@ fn joining_triangles_are_found_reported_and_dropped() {
     let out = bake_mp();
     let m = &out.report.mouth;
     assert_eq!(m.kind, "filled");
-    // The 18 triangles of the inner-lip ring join the lips; they are all found.
     let (v, f) = mediapipe();
+    // The 18 triangles of the inner-lip ring join the lips; they are all found.
     let up: [usize; 11] = [78, 191, 80, 81, 82, 13, 312, 311, 310, 415, 308];
     let lo: [usize; 11] = [78, 95, 88, 178, 87, 14, 317, 402, 318, 324, 308];
     let ring: Vec<usize> = (0..f.len())
@@ -72,6 +72,20 @@ fn joining_triangles_are_found_reported_and_dropped() {
         .collect();
     assert_eq!(ring.len(), 18);
     assert_eq!(m.gap_fill_triangles, 18);
+    assert_eq!(m.dropped_triangles, 0);
+    assert_eq!(out.report.counts.triangles_written, 898);
+    // Kept by default, they no longer tie the lips: their upper vertices follow the upper lip
+    // only and the lower ones the lower lip and the jaw.
+    let fac = factors(&out.pack);
+    let at = |k: usize| fac[vertex_at(&out.pack, v[k])];
+    assert!(at(13).0 > 0.9 && at(13).1 == 0.0 && at(14).1 > 0.9 && at(14).0 == 0.0);
+    // With drop_joining they are gone from the pack.
+    let opts = BakeOptions {
+        drop_joining: true,
+        ..BakeOptions::default()
+    };
+    let out = visema_bake::bake_file(std::path::Path::new(MEDIAPIPE), &opts).unwrap();
+    let m = &out.report.mouth;
     assert_eq!(m.dropped_triangles, 18);
     assert!(m.joining_triangles >= 18 && m.joining_triangles <= 40);
     // They are gone from the pack: no remaining triangle has a vertex on each inner contour
@@ -189,14 +203,24 @@ fn a_15_degree_opening_neither_tears_nor_creases() {
     let head = head_positions(&out.pack);
     let w: Vec<f32> = factors(&out.pack).iter().map(|f| f.2).collect();
     let opened = open_jaw(&out.pack, &head, &w, 15.0);
-    let (stretch, flips) = stretch_and_flips(&out.pack, &head, &opened);
+    let (stretch, flips) = stretch_and_flips(
+        &out.pack,
+        &head,
+        &opened,
+        &out.report.mouth.joining_triangle_ids,
+    );
     assert_eq!(flips, 0);
     assert!(stretch < 2.0, "max edge stretch {stretch}");
     // The same opening with a hard 0/1 border (round the weights) stretches much more: the
     // band is what keeps the skin whole.
     let hard: Vec<f32> = w.iter().map(|x| x.round()).collect();
     let opened = open_jaw(&out.pack, &head, &hard, 15.0);
-    let (hard_stretch, _) = stretch_and_flips(&out.pack, &head, &opened);
+    let (hard_stretch, _) = stretch_and_flips(
+        &out.pack,
+        &head,
+        &opened,
+        &out.report.mouth.joining_triangle_ids,
+    );
     assert!(
         hard_stretch > stretch * 1.3,
         "hard {hard_stretch} vs smooth {stretch}"
@@ -221,11 +245,8 @@ fn region_factor_is_c1_across_both_spheroid_surfaces() {
         let f: Vec<f32> = (0..20000)
             .map(|k| s.factor(o + d * (k as f32 * h)))
             .collect();
-        assert!(f.iter().any(|&x| x == 1.0) || o != Vec3::ZERO);
-        assert!(
-            f.iter().any(|&x| x == 0.0),
-            "ray {d:?} never leaves the region"
-        );
+        assert!(f.contains(&1.0) || o != Vec3::ZERO);
+        assert!(f.contains(&0.0), "ray {d:?} never leaves the region");
         assert!(f.iter().any(|&x| x > 0.0 && x < 1.0));
         let der: Vec<f32> = f.windows(2).map(|w| (w[1] - w[0]) / h).collect();
         let max_der = der.iter().fold(0.0f32, |a, b| a.max(b.abs()));

@@ -1,6 +1,6 @@
 //! Test heads built in code: the MediaPipe face in other units and containers, and a
 //! procedural ellipsoid head unlike it (slit or creased mouth, quads, separate parts).
-#![allow(dead_code)]
+#![allow(dead_code, clippy::type_complexity)]
 
 use glam::{Mat3, Vec3};
 use visema_bake::{BakeOptions, BakeOutput, MeshFormat, SourceMesh, load_mesh_bytes};
@@ -128,10 +128,10 @@ pub fn glb(
         bin.len()
     );
     let mut j = json.into_bytes();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let total = 12 + 8 + j.len() + 8 + bin.len();
@@ -161,7 +161,7 @@ pub enum Mouth {
 /// with a nose, two lips, a chin and a mouth 48 mm wide at y = -45 mm. Quads when `quads`.
 /// Returns the skin (positions, faces) with faces as index lists.
 pub fn ellipsoid_head(mouth: Mouth, quads: bool) -> (Vec<[f32; 3]>, Vec<Vec<u32>>) {
-    let (nu, nv) = (300usize, 220usize);
+    let (nu, nv) = (300usize, 440usize);
     let (a, b, c) = (75.0f32, 105.0f32, 90.0f32);
     let ym = -45.0f32;
     let g = |x: f32, y: f32, x0: f32, y0: f32, sx: f32, sy: f32| {
@@ -186,6 +186,22 @@ pub fn ellipsoid_head(mouth: Mouth, quads: bool) -> (Vec<[f32; 3]>, Vec<Vec<u32>
             let n = Vec3::new(dir.x / a, dir.y / b, dir.z / c).normalize();
             let q = p + n * d * front;
             pos.push([q.x, q.y, q.z]);
+        }
+    }
+    if mouth == Mouth::Crease {
+        // Put a vertex row exactly on the bottom of the groove: the lips share those vertices.
+        for i in 0..nu {
+            let col: Vec<usize> = (0..=nv).map(|j| j * nu + i).collect();
+            let best = col
+                .iter()
+                .copied()
+                .filter(|&k| pos[k][2] > 0.0 && pos[k][0].abs() < 30.0)
+                .min_by(|&a, &b| (pos[a][1] - ym).abs().total_cmp(&(pos[b][1] - ym).abs()));
+            if let Some(k) = best
+                && (pos[k][1] - ym).abs() < 0.7
+            {
+                pos[k][1] = ym;
+            }
         }
     }
     let id = |i: usize, j: usize| (j * nu + i % nu) as u32;
@@ -269,11 +285,19 @@ pub fn open_jaw(pack: &HeadPack, head: &[Vec3], w: &[f32], deg: f32) -> Vec<Vec3
 }
 
 /// (max edge stretch ratio, number of flipped triangles) of a deformation over the pack's
-/// triangles.
-pub fn stretch_and_flips(pack: &HeadPack, before: &[Vec3], after: &[Vec3]) -> (f32, usize) {
+/// triangles, except the triangles numbered in `skip` (those across the mouth line, which open).
+pub fn stretch_and_flips(
+    pack: &HeadPack,
+    before: &[Vec3],
+    after: &[Vec3],
+    skip: &[u32],
+) -> (f32, usize) {
     let mut max_ratio = 1.0f32;
     let mut flips = 0;
-    for t in pack.mesh.indices.chunks_exact(3) {
+    for (n, t) in pack.mesh.indices.chunks_exact(3).enumerate() {
+        if skip.contains(&(n as u32)) {
+            continue;
+        }
         let ix = [t[0] as usize, t[1] as usize, t[2] as usize];
         for k in 0..3 {
             let (a, b) = (ix[k], ix[(k + 1) % 3]);
@@ -284,7 +308,11 @@ pub fn stretch_and_flips(pack: &HeadPack, before: &[Vec3], after: &[Vec3]) -> (f
         }
         let n0 = (before[ix[1]] - before[ix[0]]).cross(before[ix[2]] - before[ix[0]]);
         let n1 = (after[ix[1]] - after[ix[0]]).cross(after[ix[2]] - after[ix[0]]);
-        if n0.length() > 1e-9 && n0.dot(n1) < 0.0 {
+        // Degenerate slivers (a UV sphere's poles) have no orientation to flip.
+        let e2 = (0..3)
+            .map(|k| before[ix[k]].distance_squared(before[ix[(k + 1) % 3]]))
+            .fold(0.0f32, f32::max);
+        if n0.length() > 1e-4 * e2 && n0.dot(n1) < 0.0 {
             flips += 1;
         }
     }

@@ -1,0 +1,336 @@
+//! The `visema-bake` binary: success path, determinism across thread counts, and every bad
+//! input of issue 3 (non-zero exit, one stderr line naming the file, no output left behind).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::*;
+
+const BIN: &str = env!("CARGO_BIN_EXE_visema-bake");
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("visema-bake-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn files_in(d: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+/// Runs the bake expecting failure; returns the single stderr line.
+fn fails(d: &Path, mesh: &Path, extra: &[&str], names: &str) -> String {
+    let before = files_in(d);
+    let out = Command::new(BIN)
+        .arg(mesh)
+        .arg("-o")
+        .arg(d.join("out.vpk"))
+        .arg("--preview")
+        .arg(d.join("out.png"))
+        .arg("--report")
+        .arg(d.join("out.json"))
+        .arg("-q")
+        .args(extra)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "{mesh:?} should fail");
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 1, "one line expected, got {err:?}");
+    assert!(
+        lines[0].contains(names),
+        "{:?} does not name {names:?}",
+        lines[0]
+    );
+    // Nothing written, no temporary left.
+    assert_eq!(files_in(d), before, "outputs left behind");
+    lines[0].to_string()
+}
+
+fn write(d: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let p = d.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p
+}
+
+#[test]
+fn bakes_mediapipe_with_preview_and_report() {
+    let d = dir("ok");
+    let out = Command::new(BIN)
+        .args([MEDIAPIPE, "-o"])
+        .arg(d.join("face.vpk"))
+        .arg("--preview")
+        .arg(d.join("face.png"))
+        .arg("--report")
+        .arg(d.join("face.json"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.contains("finding the landmarks"),
+        "progress lines expected: {err}"
+    );
+    assert_eq!(files_in(&d), ["face.json", "face.png", "face.vpk"]);
+    let pack = visema_formats::pack::read(&std::fs::read(d.join("face.vpk")).unwrap()).unwrap();
+    assert!(!pack.rig.vertices.is_empty());
+    let png = std::fs::read(d.join("face.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("face.json")).unwrap()).unwrap();
+    for k in ["p1", "p2", "p3", "p4", "tmj"] {
+        assert_eq!(
+            report["landmarks"][k]["mesh"].as_array().unwrap().len(),
+            3,
+            "{k}"
+        );
+        assert!(report["landmarks"][k]["method"].is_string());
+    }
+    assert!(report["mouth"]["joining_triangles"].as_u64().unwrap() >= 18);
+    assert!(report["mouth"]["line_length_mm"].as_f64().unwrap() > 40.0);
+    let stages: Vec<&str> = report["stages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["stage"].as_str().unwrap())
+        .collect();
+    for s in [
+        "load",
+        "landmarks",
+        "mouthline",
+        "regions",
+        "jaw",
+        "pack",
+        "preview",
+    ] {
+        assert!(stages.contains(&s), "{s} missing from {stages:?}");
+    }
+    assert!(report["counts"]["upper_vertices"].as_u64().unwrap() > 0);
+    // Quiet: nothing on stderr.
+    let out = Command::new(BIN)
+        .args([MEDIAPIPE, "-q", "-o"])
+        .arg(d.join("face2.vpk"))
+        .output()
+        .unwrap();
+    assert!(out.status.success() && out.stderr.is_empty());
+}
+
+#[test]
+fn same_bytes_with_one_and_two_threads() {
+    let d = dir("threads");
+    let mut packs = Vec::new();
+    for (k, threads) in ["1", "2", "1"].iter().enumerate() {
+        let p = d.join(format!("p{k}.vpk"));
+        let img = d.join(format!("p{k}.png"));
+        let st = Command::new(BIN)
+            .env("RAYON_NUM_THREADS", threads)
+            .args([MEDIAPIPE, "-q", "-o"])
+            .arg(&p)
+            .arg("--preview")
+            .arg(&img)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        packs.push((std::fs::read(&p).unwrap(), std::fs::read(&img).unwrap()));
+    }
+    assert_eq!(packs[0], packs[1]);
+    assert_eq!(packs[0], packs[2]);
+}
+
+#[test]
+fn unit_and_axis_overrides() {
+    let d = dir("axes");
+    // The face turned to look along +x with +z up: wrong without the overrides, right with.
+    let (v, f) = mediapipe();
+    let turned: Vec<[f32; 3]> = v.iter().map(|p| [p[2], -p[0], p[1]]).collect();
+    let faces: Vec<Vec<u32>> = f.iter().map(|t| t.to_vec()).collect();
+    let obj = write(
+        &d,
+        "turned.obj",
+        obj_text(&[("face", turned, faces)], 1.0).as_bytes(),
+    );
+    fails(&d, &obj, &[], "turned.obj");
+    let st = Command::new(BIN)
+        .arg(&obj)
+        .args(["-q", "--up", "+z", "--forward", "+x", "--unit", "cm", "-o"])
+        .arg(d.join("t.vpk"))
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    fails(
+        &d,
+        &obj,
+        &["--up", "+z", "--forward", "+z"],
+        "perpendicular",
+    );
+    fails(&d, &obj, &["--unit", "furlong"], "furlong");
+    fails(
+        &d,
+        Path::new(MEDIAPIPE),
+        &["--role", "nothing=tongue"],
+        "nothing",
+    );
+    fails(
+        &d,
+        Path::new(MEDIAPIPE),
+        &["--role", "face=teeth"],
+        "unknown role",
+    );
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let d = dir("bad");
+    // Missing and unsupported.
+    fails(&d, &d.join("missing.obj"), &[], "missing.obj");
+    let p = write(&d, "head.stl", b"solid x\nendsolid x\n");
+    fails(&d, &p, &[], "head.stl");
+    // Corrupt glTF, binary and JSON.
+    let p = write(&d, "junk.glb", b"glTF\x02\x00\x00\x00garbage");
+    fails(&d, &p, &[], "junk.glb");
+    let p = write(
+        &d,
+        "junk.gltf",
+        b"{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [",
+    );
+    fails(&d, &p, &[], "junk.gltf");
+    // Corrupt OBJ (names the line).
+    let p = write(&d, "bad.obj", b"v 0 0 0\nv 1 0 0\nv 0 x 0\nf 1 2 3\n");
+    let line = fails(&d, &p, &[], "bad.obj");
+    assert!(line.contains("line 3"), "{line}");
+    let p = write(&d, "badface.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+    fails(&d, &p, &[], "badface.obj");
+    // No triangles.
+    let p = write(&d, "points.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    let line = fails(&d, &p, &[], "points.obj");
+    assert!(line.contains("no triangles"), "{line}");
+    // NaN and infinite coordinates.
+    let p = write(&d, "nan.obj", b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+    let line = fails(&d, &p, &[], "nan.obj");
+    assert!(line.contains("NaN"), "{line}");
+    let p = write(&d, "inf.obj", b"v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n");
+    fails(&d, &p, &[], "inf.obj");
+    // Degenerate heads: flat, and a point.
+    let p = write(
+        &d,
+        "flat.obj",
+        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n",
+    );
+    let line = fails(&d, &p, &[], "flat.obj");
+    assert!(line.contains("degenerate"), "{line}");
+    let p = write(&d, "point.obj", b"v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n");
+    fails(&d, &p, &[], "point.obj");
+    // No mouth: a smooth ellipsoid.
+    let (v, f) = cuboid([0.0, 0.0, 0.0], [70.0, 100.0, 90.0]);
+    let p = write(&d, "box.obj", obj_text(&[("head", v, f)], 1.0).as_bytes());
+    fails(&d, &p, &[], "box.obj");
+    let (mut v, f) = ellipsoid_head(Mouth::Crease, false);
+    // Flatten the features away: a plain egg.
+    for (k, q) in v.iter_mut().enumerate() {
+        let n = ellipsoid_head_dir(k);
+        *q = [75.0 * n[0], 105.0 * n[1], 90.0 * n[2]];
+    }
+    let p = write(&d, "egg.obj", obj_text(&[("head", v, f)], 1.0).as_bytes());
+    let line = fails(&d, &p, &[], "egg.obj");
+    assert!(
+        line.contains("mouth") || line.contains("landmark"),
+        "{line}"
+    );
+    // Absurd count: an accessor claiming a billion vertices in a 36-byte buffer.
+    let gltf = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+        "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
+        "accessors":[{"bufferView":0,"componentType":5126,"count":1000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}],
+        "bufferViews":[{"buffer":0,"byteLength":36}],
+        "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]}"#;
+    let p = write(&d, "huge.gltf", gltf.as_bytes());
+    fails(&d, &p, &[], "huge.gltf");
+    // External buffer that is missing.
+    let gltf = gltf.replace(
+        "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA",
+        "missing.bin",
+    );
+    let p = write(&d, "ext.gltf", gltf.as_bytes());
+    fails(&d, &p, &[], "ext.gltf");
+}
+
+/// Unit direction of vertex `k` of [`ellipsoid_head`] (same grid).
+fn ellipsoid_head_dir(k: usize) -> [f32; 3] {
+    let (nu, nv) = (300usize, 440usize);
+    let (j, i) = (k / nu, k % nu);
+    let phi = -std::f32::consts::FRAC_PI_2 + std::f32::consts::PI * j as f32 / nv as f32;
+    let th = std::f32::consts::TAU * i as f32 / nu as f32;
+    [phi.cos() * th.sin(), phi.sin(), phi.cos() * th.cos()]
+}
+
+#[test]
+fn bad_landmarks_fail_cleanly() {
+    let d = dir("lm");
+    let mesh = Path::new(MEDIAPIPE);
+    let (v, _) = mediapipe();
+    let pt = |k: usize| format!("[{},{},{}]", v[k][0], v[k][1], v[k][2]);
+    // Off the mesh.
+    let p = write(&d, "off.json", br#"{"p1":[0, -3.4, 25.0]}"#);
+    let line = fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "off.json");
+    assert!(
+        line.contains("p1") && line.contains("off the mesh"),
+        "{line}"
+    );
+    // Impossible order: the chin (P4) above the lips.
+    let json = format!(r#"{{"p1":{},"p3":{},"p4":{}}}"#, pt(0), pt(17), pt(10));
+    let p = write(&d, "order.json", json.as_bytes());
+    let line = fails(
+        &d,
+        mesh,
+        &["--landmarks", p.to_str().unwrap()],
+        "order.json",
+    );
+    assert!(line.contains("p4"), "{line}");
+    // Upper and lower lip swapped.
+    let json = format!(r#"{{"p1":{},"p3":{}}}"#, pt(17), pt(0));
+    let p = write(&d, "swap.json", json.as_bytes());
+    fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "swap.json");
+    // Malformed JSON, unknown key, bad unit, missing file.
+    let p = write(&d, "bad.json", br#"{"p1": [1, 2]"#);
+    fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "bad.json");
+    let p = write(&d, "key.json", br#"{"p9": [1, 2, 3]}"#);
+    fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "key.json");
+    let p = write(&d, "unit.json", br#"{"unit": "parsec"}"#);
+    fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "unit.json");
+    fails(
+        &d,
+        mesh,
+        &["--landmarks", d.join("none.json").to_str().unwrap()],
+        "none.json",
+    );
+    // A good file works, in another unit.
+    let json = format!(
+        r#"{{"unit":"mm","p1":[{},{},{}]}}"#,
+        v[0][0] * 10.0,
+        v[0][1] * 10.0,
+        v[0][2] * 10.0
+    );
+    let p = write(&d, "good.json", json.as_bytes());
+    let st = Command::new(BIN)
+        .args([MEDIAPIPE, "-q", "--landmarks", p.to_str().unwrap(), "-o"])
+        .arg(d.join("g.vpk"))
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+}
