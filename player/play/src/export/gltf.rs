@@ -1,7 +1,9 @@
 //! glTF 2.0 binary (.glb) writer for the head: a static mesh (for `pose`) or the animated head
 //! (for `export`): a two-joint skin (a static root and the jaw at the TMJ, `WEIGHTS_0 = (1 - w,
-//! w)`), nine sparse morph targets for the lip offsets (see [`super::rig`]), and an animation with
-//! the jaw's rotation and translation and the morph weights, LINEAR between keyframes.
+//! w)`), sparse morph targets for the lip offsets (see [`super::rig`]: each of the nine linear
+//! components as a positive and a negative target, so that every weight lies in [0, 1]), and an
+//! animation with the jaw's rotation and translation and the morph weights, LINEAR between
+//! keyframes.
 //!
 //! Everything is in the mesh frame and the mesh's unit (as the source mesh was), one primitive
 //! per sub-mesh with a material by role. The JSON has sorted keys and shortest round-trip numbers:
@@ -150,6 +152,15 @@ fn parts(pack: &HeadPack) -> Vec<(String, Role, usize, usize, usize, usize)> {
         .collect()
 }
 
+/// The 18 morph target names in file order: each component's positive then negative half
+/// (`upper_x+`, `upper_x-`, ...).
+pub fn file_target_names() -> Vec<String> {
+    TARGET_NAMES
+        .iter()
+        .flat_map(|n| [format!("{n}+"), format!("{n}-")])
+        .collect()
+}
+
 /// Options of the animated export.
 #[derive(Clone, Copy, Debug)]
 struct Anim<'a> {
@@ -231,7 +242,9 @@ fn build(
     // Skin data and morph offsets (only for the animated file).
     let mut jaw_w = vec![0.0f32; nv];
     let mut offsets: Vec<Vec<(u32, [f32; 3])>> = vec![Vec::new(); 9];
-    let mut target_scale = [1.0f32; 9];
+    // File target j moves component j / 2 in its positive (j even) or negative (j odd)
+    // direction; `target_scale[j]` is the signed offset (mm of the component) it holds.
+    let mut target_scale = [1.0f32; 18];
     let mut skin_views = None;
     if let Some(a) = &anim {
         for rv in &pack.rig.vertices {
@@ -247,15 +260,18 @@ fn build(
                 }
             }
         }
-        // Each target holds its offset at the animation's largest |weight| (mm), so weights
-        // stay in [-1, 1] (viewers and Blender's shape-key sliders expect that range).
-        for (k, scale) in target_scale.iter_mut().enumerate() {
+        // Each component gets two targets, its positive and its negative half, each holding
+        // the offset at the animation's largest value of that sign: every weight is then in
+        // [0, 1], the range glTF viewers, Blender's shape-key sliders (which clamp) and game
+        // engines all accept, and the sum stays exactly linear between keyframes.
+        for (j, scale) in target_scale.iter_mut().enumerate() {
+            let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
             let m = a
                 .keys
                 .iter()
-                .map(|(_, p)| p.weights()[k].abs())
+                .map(|(_, p)| (sign * p.weights()[j / 2]).max(0.0))
                 .fold(0.0f32, f32::max);
-            *scale = if m > 1e-6 { m } else { 1.0 };
+            *scale = sign * if m > 1e-6 { m } else { 1.0 };
         }
         let mut joints = Vec::with_capacity(nv * 4);
         let mut weights = Vec::with_capacity(nv * 4);
@@ -349,16 +365,14 @@ fn build(
             json!({"attributes": attributes, "indices": idx, "material": mat, "mode": 4});
         if anim.is_some() {
             let mut targets = Vec::new();
-            for k in 0..9 {
-                let entries: Vec<(u32, [f32; 3])> = offsets[k]
+            for (j, &scale) in target_scale.iter().enumerate() {
+                let entries: Vec<(u32, [f32; 3])> = offsets[j / 2]
                     .iter()
                     .filter(|(i, _)| range.contains(&(*i as usize)))
                     .map(|(i, o)| {
-                        let v = pack.frame.vector_to_mesh([
-                            o[0] * target_scale[k],
-                            o[1] * target_scale[k],
-                            o[2] * target_scale[k],
-                        ]);
+                        let v =
+                            pack.frame
+                                .vector_to_mesh([o[0] * scale, o[1] * scale, o[2] * scale]);
                         (*i - fv as u32, v)
                     })
                     .collect();
@@ -416,8 +430,8 @@ fn build(
             doc["scenes"] = json!([{"name": "visema", "nodes": [0]}]);
         }
         Some(a) => {
-            mesh["weights"] = json!([0.0f32; 9].to_vec());
-            mesh["extras"] = json!({"targetNames": TARGET_NAMES});
+            mesh["weights"] = json!([0.0f32; 18].to_vec());
+            mesh["extras"] = json!({"targetNames": file_target_names()});
             let rest = JawMotion::new(&pack.frame, pack.rig.tmj, &PoseParams::default());
             let c = rest.centre;
             if !c.is_finite() {
@@ -456,7 +470,10 @@ fn build(
                 prev = q;
                 rots.extend_from_slice(&q.to_array());
                 let w = p.weights();
-                weights.extend(w.iter().zip(&target_scale).map(|(w, s)| w / s));
+                for (j, s) in target_scale.iter().enumerate() {
+                    // Only the half whose sign matches the value carries it.
+                    weights.push((w[j / 2] / s).max(0.0));
+                }
             }
             if !times.is_empty() {
                 let tv = b.floats(&times, None);

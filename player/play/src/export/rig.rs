@@ -1,5 +1,7 @@
 //! The player's deformation (ARCHITECTURE.md, "visema-player") rewritten as what glTF can carry:
-//! nine linear morph targets for the lip offsets and one rigid jaw joint at the TMJ.
+//! nine linear morph components for the lip offsets and one rigid jaw joint at the TMJ. (The
+//! file stores each component as two targets, its positive and negative half: see
+//! [`super::gltf`].)
 //!
 //! With a rig vertex's factors (upper `u`, lower `l`, corner blend `c`, side `s`) the lip offset
 //! `d = u·lerp(upper, mirror(corner, s), c) + l·lerp(lower, mirror(corner, s), c)` is linear in
@@ -19,7 +21,7 @@
 use glam::{Quat, Vec3};
 use visema_formats::pack::{HeadFrame, HeadPack};
 
-/// Names of the nine morph targets, in order (also written to `mesh.extras.targetNames`).
+/// Names of the nine morph components, in order (the file's `targetNames` add `+`/`-`).
 pub const TARGET_NAMES: [&str; 9] = [
     "upper_x", "upper_y", "upper_z", "lower_x", "lower_y", "lower_z", "corner_x", "corner_y",
     "corner_z",

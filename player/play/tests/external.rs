@@ -1,0 +1,157 @@
+//! Checks by outside tools, run when they are installed (CI installs them) and skipped with a
+//! clear line otherwise:
+//! * the Khronos glTF validator (npm `gltf-validator`, through `tools/validate-gltf.js`): the
+//!   exported animation has no errors;
+//! * Blender (Debian `blender`, with `python3-numpy`): the file imports with its armature, shape
+//!   keys and actions, and Blender's own evaluation of the animated mesh matches the player.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::*;
+use visema_formats::pack;
+use visema_play::input::{self, TranscriptOptions};
+use visema_play::timeline::{self, Buffers};
+use visema_player::Player;
+
+fn tool_exists(name: &str) -> bool {
+    Command::new(name)
+        .arg("--version")
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false)
+}
+
+fn tools_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tools")
+}
+
+/// Exports the code-built head speaking the test utterance; returns (dir, pack, glb, phones).
+fn exported(name: &str) -> (PathBuf, PathBuf, PathBuf, PathBuf) {
+    let d = scratch(name);
+    let p = sphere_pack(&d);
+    let tg = textgrid(&d);
+    let glb = d.join("anim.glb");
+    let o = run(
+        &d,
+        &[
+            "export",
+            p.to_str().unwrap(),
+            tg.to_str().unwrap(),
+            "--fps",
+            "30",
+            "-o",
+            glb.to_str().unwrap(),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    (d, p, glb, tg)
+}
+
+#[test]
+fn khronos_validator_finds_no_errors() {
+    if !tool_exists("node") {
+        eprintln!(
+            "skipped: node is not installed (apt-get install nodejs npm; npm install -g gltf-validator)"
+        );
+        return;
+    }
+    let (_d, _p, glb, _) = exported("validator");
+    let o = Command::new("node")
+        .arg(tools_dir().join("validate-gltf.js"))
+        .arg(&glb)
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    if o.status.code() == Some(2) {
+        eprintln!("skipped: gltf-validator is not installed (npm install -g gltf-validator)");
+        return;
+    }
+    assert!(
+        o.status.success() && out.starts_with("errors=0 "),
+        "{out}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(out.contains("warnings=0"), "{out}");
+}
+
+#[test]
+fn blender_imports_the_animation_and_agrees_with_the_player() {
+    if !tool_exists("blender") {
+        eprintln!("skipped: blender is not installed (apt-get install blender python3-numpy)");
+        return;
+    }
+    let (_d, pack_path, glb, tg) = exported("blender");
+    // A time with the jaw open (inside the first /a/), on a keyframe (30 fps).
+    let t = 8.0 / 30.0;
+    let o = Command::new("blender")
+        .args(["-b", "--factory-startup", "--python"])
+        .arg(tools_dir().join("blender_check.py"))
+        .arg("--")
+        .arg(&glb)
+        .arg(format!("{t}"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix("VISEMA_BLENDER_REPORT "))
+        .unwrap_or_else(|| {
+            panic!(
+                "no report from Blender:\n{text}\n{}",
+                String::from_utf8_lossy(&o.stderr)
+            )
+        });
+    let r: serde_json::Value = serde_json::from_str(line).unwrap();
+    assert_eq!(r["armatures"], 1);
+    assert_eq!(r["bones"], serde_json::json!(["head_root", "jaw"]));
+    let keys = r["shape_keys"].as_array().unwrap();
+    assert_eq!(keys.len(), 19, "Basis + 18 targets");
+    assert!(
+        keys.iter()
+            .all(|k| k["min"].as_f64() == Some(0.0) && k["max"].as_f64() == Some(1.0))
+    );
+    let actions = r["actions"].as_array().unwrap();
+    assert_eq!(
+        actions.len(),
+        2,
+        "armature and shape-key actions: {actions:?}"
+    );
+    // The utterance lasts 1 s: keyframes 0 .. 29/30 s.
+    let fps = r["fps"].as_f64().unwrap();
+    for a in actions {
+        let end = a["frame_range"][1].as_f64().unwrap();
+        assert!((end - 29.0 / 30.0 * fps).abs() < 0.01, "{a:?}");
+    }
+    // Blender's evaluation of the animated mesh against the player, as point sets (the
+    // importer may reorder vertices): every point within 1e-4 of the head's size of the other set.
+    let got: Vec<[f32; 3]> = r["evaluated"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| std::array::from_fn(|k| p[k].as_f64().unwrap() as f32))
+        .collect();
+    let pack = pack::read(&std::fs::read(&pack_path).unwrap()).unwrap();
+    let player = Player::from_pack(&pack).unwrap();
+    let ph = input::read_phones(&tg, &TranscriptOptions::default(), true).unwrap();
+    let stream = timeline::stream(&player, &ph, false, true).unwrap();
+    let mut buf = Buffers::rest(&pack);
+    buf.deform(&player, &timeline::pose_at(&stream, t)).unwrap();
+    let d2 = |a: &[f32; 3], b: &[f32; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f32>();
+    let far = |from: &[[f32; 3]], to: &[[f32; 3]]| {
+        from.iter()
+            .map(|a| to.iter().map(|b| d2(a, b)).fold(f32::MAX, f32::min))
+            .fold(0.0, f32::max)
+            .sqrt()
+    };
+    let size = 2.0 * visema_play::testmesh::RADIUS;
+    let err = far(&got, &buf.positions).max(far(&buf.positions, &got));
+    assert!(
+        err < 1e-4 * size,
+        "Blender differs from the player by {err} m"
+    );
+    // And the mouth is open there: the rest mesh is farther away than the tolerance.
+    assert!(far(&pack.mesh.positions, &got) > 100.0 * 1e-4 * size);
+}
