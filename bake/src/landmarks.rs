@@ -12,8 +12,10 @@
 //!    between the half-prominence crossings (see [`crate::mouthline`]).
 //! 4. **P1** is the first ridge of the profile above the mouth (the most forward point of the
 //!    upper lip), **P3** the first ridge below.
-//! 5. **P4**, the chin, is the lowest-forward point of the profile below the lower lip: the one
-//!    that maximises `y - z` (furthest along forward-and-down at 45°) between 5 and 75 mm below P3.
+//! 5. **P4**, the chin: below the mentolabial sulcus (the first trough under P3) the chin's
+//!    ridge, then along the chin's curve downwards the lowest-forward point, the one that
+//!    maximises `y - z` (furthest along forward-and-down at 45°), stopping where the profile has
+//!    fallen 15 mm behind the ridge (under the chin, towards the neck) or 40 mm below it.
 //! 6. **P2** is the right (+x) end of the traced mouth line, snapped to the nearest skin vertex.
 //! 7. **TMJ** from head proportions: with `h` the height from the mouth line down to the chin,
 //!    the condyle sits `2.0 h` behind the lips and `0.7 h` above the mouth line, on the midline
@@ -420,32 +422,38 @@ pub fn find(
         1,
         (tip.z - p1.point.z).max(0.0),
     );
-    // 5. P4.
+    // 5. P4: below the sulcus, the chin's ridge (pogonion), then down the chin's curve to the
+    // lowest-forward point, not past where the profile falls 15 mm behind the ridge (the neck).
+    let z_sulcus = first_trough(&prof, prof.row(p3.point.z), -1, 40.0);
     let p4 = match g4 {
         Some(p) => p,
         None => {
-            let (ja, jb) = (prof.row(p3.point.z - 75.0), prof.row(p3.point.z - 5.0));
-            let best = (ja..=jb)
-                .filter(|&j| prof.z(j) <= p3.point.z - 5.0)
-                .filter_map(|j| prof.y(j).map(|y| (y - prof.z(j), j)))
-                .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)));
-            let Some((_, j)) = best else {
-                return Err(refuse(file, "p4", "no surface below the lower lip"));
-            };
+            let start = z_sulcus.unwrap_or(p3.point.z - 5.0).min(p3.point.z - 2.0);
+            let pog = first_ridge(&prof, prof.row(start), -1, 45.0)
+                .filter(|&j| prof.z(j) < p3.point.z - 3.0)
+                .ok_or_else(|| refuse(file, "p4", "no chin below the lower lip"))?;
+            let y_pog = prof.y(pog).unwrap_or(f32::MIN);
+            let mut best = (f32::MIN, pog);
+            let steps = (40.0 / PROFILE_STEP) as usize;
+            for j in (pog.saturating_sub(steps)..=pog).rev() {
+                let Some(y) = prof.y(j) else { break };
+                if y < y_pog - 15.0 {
+                    break;
+                }
+                let score = y - prof.z(j);
+                if score > best.0 {
+                    best = (score, j);
+                }
+            }
+            let j = best.1;
             Landmark {
                 name: "p4",
-                point: Vec3::new(x_mid, prof.y(j).unwrap_or(0.0), prof.z(j)),
-                method: "detected: lowest-forward point (max y - z) of the sagittal profile below the lower lip"
+                point: Vec3::new(x_mid, prof.y(j).unwrap_or(y_pog), prof.z(j)),
+                method: "detected: lowest-forward point (max y - z) of the chin below its ridge in the sagittal profile"
                     .to_string(),
             }
         }
     };
-    let z_sulcus = first_trough(
-        &prof,
-        prof.row(p3.point.z),
-        -1,
-        (p3.point.z - p4.point.z).max(0.0),
-    );
     // Order checks (these also catch impossible file landmarks).
     if p1.point.z <= z_mouth {
         return Err(refuse(file, "p1", "it is not above the mouth line"));

@@ -192,6 +192,9 @@ pub fn closest_on_triangle(p: Vec3, a: Vec3, b: Vec3, c: Vec3) -> Vec3 {
     a + ab * v + ac * w
 }
 
+/// Lateral offset of every grid ray from its nominal column, mm (see [`DepthGrid::render`]).
+pub const RAY_OFFSET_MM: f32 = 0.0137;
+
 /// A frontal depth grid: cell `(i, j)` is the ray at `x = x0 + i * step`, `z = z0 + j * step`.
 #[derive(Clone, Debug)]
 pub struct DepthGrid {
@@ -216,7 +219,9 @@ impl DepthGrid {
         let depth: Vec<f32> = (0..nx)
             .into_par_iter()
             .flat_map_iter(|i| {
-                let x = x0 + i as f32 * step;
+                // Off the nominal column by a hair: meshes made of two mirrored halves often
+                // meet at the midline in a crack or an edge that a ray exactly on it slips through.
+                let x = x0 + i as f32 * step + RAY_OFFSET_MM;
                 (0..nz).map(move |j| {
                     let z = z0 + j as f32 * step;
                     surface.depth_at(x, z).unwrap_or(f32::NAN)
