@@ -12,10 +12,10 @@
 //!    between the half-prominence crossings (see [`crate::mouthline`]).
 //! 4. **P1** is the first ridge of the profile above the mouth (the most forward point of the
 //!    upper lip), **P3** the first ridge below.
-//! 5. **P4**, the chin: below the mentolabial sulcus (the first trough under P3) the chin's
-//!    ridge, then along the chin's curve downwards the lowest-forward point, the one that
-//!    maximises `y - z` (furthest along forward-and-down at 45°), stopping where the profile has
-//!    fallen 15 mm behind the ridge (under the chin, towards the neck) or 40 mm below it.
+//! 5. **P4**, the chin: below the mentolabial sulcus (the first trough under P3), the
+//!    lowest-forward point of the profile, the one that maximises `y - z` (furthest along
+//!    forward-and-down at 45°), searched down to 75 mm and stopping where the profile falls
+//!    30 mm behind the lower lip (under the chin, towards the neck).
 //! 6. **P2** is the right (+x) end of the traced mouth line, snapped to the nearest skin vertex.
 //! 7. **TMJ** from head proportions: with `h` the height from the mouth line down to the chin,
 //!    the condyle sits `2.0 h` behind the lips and `0.7 h` above the mouth line, on the midline
@@ -170,7 +170,20 @@ fn first_ridge(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<usize> {
             _ => {}
         }
     }
-    best.map(|(_, j)| j)
+    // The middle of the ridge's top (within 0.1 mm of the maximum), not the argmax itself:
+    // a flat-topped ridge would otherwise move with every rounding of the mesh.
+    let (m, jb) = best?;
+    let top = |j: i64| {
+        j >= 0 && (j as usize) < p.col.len() && p.y(j as usize).is_some_and(|y| y >= m - 0.1)
+    };
+    let (mut a, mut b) = (jb as i64, jb as i64);
+    while top(a - 1) {
+        a -= 1;
+    }
+    while top(b + 1) {
+        b += 1;
+    }
+    Some(((a + b) / 2) as usize)
 }
 
 /// Walks from row `start` in direction `dir` to the first trough: the running minimum, ended
@@ -422,34 +435,33 @@ pub fn find(
         1,
         (tip.z - p1.point.z).max(0.0),
     );
-    // 5. P4: below the sulcus, the chin's ridge (pogonion), then down the chin's curve to the
-    // lowest-forward point, not past where the profile falls 15 mm behind the ridge (the neck).
+    // 5. P4: from the sulcus down, the lowest-forward point of the chin, not past where the
+    // profile falls 30 mm behind the lower lip (under the chin, towards the neck).
     let z_sulcus = first_trough(&prof, prof.row(p3.point.z), -1, 40.0);
     let p4 = match g4 {
         Some(p) => p,
         None => {
-            let start = z_sulcus.unwrap_or(p3.point.z - 5.0).min(p3.point.z - 2.0);
-            let pog = first_ridge(&prof, prof.row(start), -1, 45.0)
-                .filter(|&j| prof.z(j) < p3.point.z - 3.0)
-                .ok_or_else(|| refuse(file, "p4", "no chin below the lower lip"))?;
-            let y_pog = prof.y(pog).unwrap_or(f32::MIN);
-            let mut best = (f32::MIN, pog);
-            let steps = (40.0 / PROFILE_STEP) as usize;
-            for j in (pog.saturating_sub(steps)..=pog).rev() {
+            let start = z_sulcus.unwrap_or(p3.point.z - 5.0).min(p3.point.z - 3.0);
+            let j0 = prof.row(start);
+            let steps = (75.0 / PROFILE_STEP) as usize;
+            let mut best: Option<(f32, usize)> = None;
+            for j in (j0.saturating_sub(steps)..=j0).rev() {
                 let Some(y) = prof.y(j) else { break };
-                if y < y_pog - 15.0 {
+                if y < p3.point.y - 30.0 {
                     break;
                 }
                 let score = y - prof.z(j);
-                if score > best.0 {
-                    best = (score, j);
+                if best.is_none_or(|(b, _)| score > b) {
+                    best = Some((score, j));
                 }
             }
-            let j = best.1;
+            let Some((_, j)) = best.filter(|&(_, j)| prof.z(j) < p3.point.z - 3.0) else {
+                return Err(refuse(file, "p4", "no chin below the lower lip"));
+            };
             Landmark {
                 name: "p4",
-                point: Vec3::new(x_mid, prof.y(j).unwrap_or(y_pog), prof.z(j)),
-                method: "detected: lowest-forward point (max y - z) of the chin below its ridge in the sagittal profile"
+                point: Vec3::new(x_mid, prof.y(j).unwrap_or(p3.point.y), prof.z(j)),
+                method: "detected: lowest-forward point (max y - z) of the sagittal profile below the lower lip"
                     .to_string(),
             }
         }

@@ -438,7 +438,10 @@ pub fn bake_with_progress(
         });
     }
     let (pu, pl) = (work[lip_up as usize], work[lip_dn as usize]);
-    let origin = Vec3::new(line.x_mid, 0.5 * (pu.y + pl.y), 0.5 * (pu.z + pl.z));
+    // The mouth centre: the line on the midline, at the front of the lips (stable under
+    // rounding, unlike the choice of the lip-pair vertices).
+    let _ = (pu, pl);
+    let origin = Vec3::new(line.x_mid, line.y_at(line.x_mid), line.z_at(line.x_mid));
     let measures = regions::MouthMeasures {
         half_width: line.half_width.max((p2.point.x - line.x_mid).abs()),
         h_up: (found.p1.point.z - origin.z).max(0.5),
