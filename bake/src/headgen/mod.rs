@@ -13,10 +13,10 @@
 //! Frame: glTF convention, metres, +Y up, the face looking toward +Z, +X on the subject's left.
 //! The origin is the stomion, the front of the slit between the lips on the midline.
 //!
-//! Proportions (mm; typical adult values): head height chin to vertex about 230, breadth about
-//! 150, length about 200; mouth width 50 (corner to corner); upper vermilion 8.5 tall, lower 10,
-//! both about 12 thick front to back; the slit 0.8 mm wide at rest, 5.5 mm deep; teeth 11 mm behind
-//! the lips. See [`Landmarks`] for the fiducial points.
+//! Proportions (mm; typical adult values): 209 from the chin point P4 to the vertex, breadth 156
+//! at the ears, 218 from the nose tip to the back of the head; mouth width 53 (corner to corner);
+//! upper vermilion 8.5 tall, lower 10, both about 12 thick front to back; the slit 0.8 mm wide at
+//! rest and 5.5 mm deep; teeth 11 mm behind the stomion. See [`Landmarks`] for the fiducial points.
 //!
 //! Resolution follows [`HeadParams::triangles`]; the output is a deterministic function of the
 //! parameters (same parameters, same bytes on every platform: transcendental functions come from
@@ -92,10 +92,10 @@ pub struct Part {
 /// The fiducial points of the head at rest, mesh frame (metres), all on the skin surface except
 /// the jaw joint.
 ///
-/// Values for the default head (mm, origin at the stomion): P1 at (0, 4.7, 4.3), P3 at
-/// (0, -5.1, 4.1), P2 at (-25, 0, -7.6) and the TMJ 25 mm above and about 85 mm behind the mouth
-/// corners (adult range: 20-30 mm above, 80-100 mm behind); exact numbers are in the landmarks
-/// file and follow from the construction.
+/// Values of the construction (mm, origin at the stomion; they do not depend on the resolution):
+/// P1 (0, 4.5, 4.9), P3 (0, -5.4, 4.0), P2 (-26.6, -0.8, -8.3), P4 (0, -30.4, 1.9) and the TMJ at
+/// (0, 25, -92): 25.8 mm above and 83.7 mm behind the mouth corners (adult range about 20-30 mm
+/// above and 80-100 mm behind). Mouth width 53 mm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Landmarks {
     /// P1: middle of the upper lip, on the vermilion's most prominent line (labrale superius).
@@ -115,7 +115,8 @@ impl Landmarks {
     /// The landmarks file: `{"p1":[x,y,z],"p2":..,"p3":..,"p4":..,"tmj":..,"unit":"m"}` (metres,
     /// mesh frame, rounded to 0.1 micrometre), with a trailing newline.
     pub fn to_json(&self) -> String {
-        let r = |v: [f64; 3]| v.map(|c| (c * 1e7).round() / 1e7);
+        // `+ 0.0` turns -0 into 0.
+        let r = |v: [f64; 3]| v.map(|c| (c * 1e7).round() / 1e7 + 0.0);
         let value = serde_json::json!({
             "p1": r(self.p1),
             "p2": r(self.p2),
