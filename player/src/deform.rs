@@ -29,7 +29,6 @@ struct Vert {
     rest_mesh: Vec3,
     rest_head: Vec3,
     normal_mesh: Vec3,
-    normal_head: Vec3,
     upper: f32,
     lower: f32,
     corner: f32,
@@ -46,6 +45,8 @@ pub struct DeformRig {
     /// Mesh units per millimetre.
     inv_scale: f32,
     center: Vec3,
+    /// The TMJ centre in the mesh frame, mesh units.
+    center_mesh: Vec3,
     /// The lip pair `[upper, lower]` (copies of their rig data; static if not rig vertices).
     lip: [Vert; 2],
     rest_aperture: f32,
@@ -112,7 +113,6 @@ impl DeformRig {
                 rest_mesh: Vec3::from_array(m),
                 rest_head: Vec3::from_array(f.to_head(m)),
                 normal_mesh: Vec3::from_array(nm),
-                normal_head: to_head * Vec3::from_array(nm),
                 upper: v.upper,
                 lower: v.lower,
                 corner: v.corner,
@@ -137,7 +137,6 @@ impl DeformRig {
                     rest_mesh: Vec3::from_array(m),
                     rest_head: Vec3::from_array(f.to_head(m)),
                     normal_mesh: Vec3::Z,
-                    normal_head: Vec3::Z,
                     upper: 0.0,
                     lower: 0.0,
                     corner: 0.0,
@@ -153,8 +152,10 @@ impl DeformRig {
         }
         let lip = [pair_vert(rig.lip_pair[0])?, pair_vert(rig.lip_pair[1])?];
         let rest_aperture = lip[0].rest_head.z - lip[1].rest_head.z;
+        let center_mesh = Vec3::from_array(f.to_mesh(rig.tmj));
         let out = DeformRig {
             verts,
+            center_mesh,
             to_mesh: to_head.transpose(),
             inv_scale: 1.0 / f.mm_per_unit,
             center,
@@ -224,23 +225,46 @@ impl DeformRig {
 
     /// Writes every rig vertex (see the module docs). Buffers are checked by the caller.
     pub fn deform(&self, pose: &Pose, positions: &mut [[f32; 3]], normals: &mut [[f32; 3]]) {
+        // Everything per frame is mapped to the mesh frame once, so the per-vertex work is a
+        // few multiply-adds: the frame map is affine, so blending in either frame is the same.
         let jaw = JawTransform::new(pose, self.center);
         let rotates = jaw.sin != 0.0 || jaw.cos != 1.0;
+        let m = |v: Vec3| self.to_mesh * v * self.inv_scale;
+        let up = m(Vec3::from_array(pose.upper));
+        let lo = m(Vec3::from_array(pose.lower));
+        let kx = m(Vec3::new(pose.corner[0], 0.0, 0.0));
+        let kyz = m(Vec3::new(0.0, pose.corner[1], pose.corner[2]));
+        // Jaw displacement in the mesh frame: t + B (p - c), B = Rᵀ (Rj - I) R, c = C in mesh.
+        let rj = Mat3::from_cols(
+            Vec3::X,
+            Vec3::new(0.0, jaw.cos, jaw.sin),
+            Vec3::new(0.0, -jaw.sin, jaw.cos),
+        );
+        let b = if rotates {
+            self.to_mesh * (rj - Mat3::IDENTITY) * self.to_mesh.transpose()
+        } else {
+            Mat3::ZERO
+        };
+        let t = m(jaw.t);
+        let jaw_moves = rotates || jaw.t != Vec3::ZERO;
         for v in &self.verts {
             let i = v.index as usize;
-            let dh = Self::displacement(v, pose, &jaw);
+            let k = v.side * kx + kyz;
+            let mut d = v.upper * (up + v.corner * (k - up)) + v.lower * (lo + v.corner * (k - lo));
+            if jaw_moves && v.jaw != 0.0 {
+                d += v.jaw * (t + b * (v.rest_mesh + d - self.center_mesh));
+            }
             if let Some(p) = positions.get_mut(i) {
                 // An unmoved vertex gets its rest position bit for bit (no -0.0 + 0.0 games).
-                *p = if dh == Vec3::ZERO {
+                *p = if d == Vec3::ZERO {
                     v.rest_mesh.to_array()
                 } else {
-                    (v.rest_mesh + self.to_mesh * dh * self.inv_scale).to_array()
+                    (v.rest_mesh + d).to_array()
                 };
             }
             if let Some(nrm) = normals.get_mut(i) {
                 *nrm = if rotates && v.jaw != 0.0 {
-                    let dn = v.jaw * (jaw.rotate(v.normal_head) - v.normal_head);
-                    let n = v.normal_mesh + self.to_mesh * dn;
+                    let n = v.normal_mesh + v.jaw * (b * v.normal_mesh);
                     let len = libm::sqrtf(n.dot(n));
                     if len > 1.0e-12 {
                         (n / len).to_array()
