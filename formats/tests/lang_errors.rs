@@ -3,7 +3,7 @@
 
 use visema_formats::lang::{LangError, LanguageTable, Slot};
 
-const MINI: &str = r#"
+const MINI_BASE: &str = r#"
 name = "xx"
 reference_mouth_width_mm = 50.0
 diphthong_split = 0.6
@@ -61,6 +61,30 @@ p3 = [0, 0, -3]
 p4 = [0, -1, -4]
 "#;
 
+/// The small table above plus two filler classes holding the rest of the phone inventory
+/// (validation requires every inventory phone to be in a class).
+fn mini() -> String {
+    use visema_formats::phone::{INVENTORY, is_consonant};
+    let used = ["_", "p", "b", "i", "ɪ"];
+    let rest: Vec<&str> = INVENTORY
+        .iter()
+        .copied()
+        .filter(|p| !used.contains(p))
+        .collect();
+    let list = |f: &dyn Fn(&str) -> bool| {
+        rest.iter()
+            .filter(|p| f(p))
+            .map(|p| format!("\"{p}\""))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "{MINI_BASE}\n[[class]]\nname = \"C\"\nkind = \"consonant\"\nphones = [{}]\ndefault = \"v\"\n\n[[class]]\nname = \"V\"\nkind = \"vowel\"\nphones = [{}]\ndefault = \"v\"\n",
+        list(&|p| is_consonant(p)),
+        list(&|p| !is_consonant(p)),
+    )
+}
+
 fn parse(src: &str) -> Result<LanguageTable, LangError> {
     LanguageTable::from_toml_named(src, "mini.toml")
 }
@@ -75,7 +99,7 @@ fn line_of(src: &str, needle: &str) -> usize {
 
 #[test]
 fn mini_table_parses_and_decides() {
-    let t = parse(MINI).unwrap();
+    let t = parse(&mini()).unwrap();
     let (p, i, ii) = (
         t.class_index("p").unwrap(),
         t.class_index("i").unwrap(),
@@ -91,12 +115,37 @@ fn mini_table_parses_and_decides() {
     );
     assert_eq!(t.classes[ii as usize].acts_as, i);
     assert_eq!(t.classes[p as usize].rules[0].when[0].prev, Slot::Any);
-    assert_eq!(t.missing_phones(&["_", "p", "b", "i", "m"]), ["m"]);
+    assert_eq!(t.missing_phones(&["_", "p", "b", "i", "m", "q"]), ["q"]);
+}
+
+#[test]
+fn tables_must_cover_the_inventory() {
+    let src = mini().replacen("phones = [\"p\", \"b\"]", "phones = [\"p\"]", 1);
+    match parse(&src).unwrap_err() {
+        LangError::Invalid { message, line, .. } => {
+            assert!(message.contains("in no class: b"), "{message}");
+            assert_eq!(line, line_of(&src, "name = \"p\""));
+        }
+        e => panic!("{e:?}"),
+    }
+    // Diphthong halves must be vowels: move ʊ (offglide of aʊ, ...) into a consonant class.
+    let src = mini()
+        .replacen(
+            "phones = [\"p\", \"b\"]",
+            "phones = [\"p\", \"b\", \"ʊ\"]",
+            1,
+        )
+        .replacen("\"ʊ\", ", "", 1);
+    let e = parse(&src).unwrap_err();
+    assert!(
+        e.to_string().contains("diphthong") && e.to_string().contains("ʊ"),
+        "{e}"
+    );
 }
 
 #[test]
 fn toml_syntax_error_has_line_and_column() {
-    let src = MINI.replace("max_cluster = 3", "max_cluster = = 3");
+    let src = mini().replace("max_cluster = 3", "max_cluster = = 3");
     match parse(&src).unwrap_err() {
         LangError::Toml {
             name, line, column, ..
@@ -136,8 +185,8 @@ fn shape_errors_name_the_place() {
         ),
         ("acts_as = \"i\"", "acts_as = \"zz\"", "\"zz\"", "acts_as"),
     ] {
-        let src = MINI.replacen(from, to, 1);
-        assert_ne!(src, MINI, "{from}");
+        let src = mini().replacen(from, to, 1);
+        assert_ne!(src, mini(), "{from}");
         match parse(&src).unwrap_err() {
             LangError::Toml { line, message, .. } => {
                 assert_eq!(line, line_of(&src, needle), "{what}: {message}");
@@ -217,14 +266,14 @@ fn validation_errors_name_the_item_and_line() {
             "[0.2",
         ),
     ] {
-        let mut src = MINI.replacen(from, to, 1);
+        let mut src = mini().replacen(from, to, 1);
         // Keep the rule's viseme reference resolvable when the viseme is renamed.
         match what {
             "twice" => src = src.replacen("viseme = \"p2\"", "viseme = \"p1\"", 1),
             "reserved" => src = src.replacen("viseme = \"p2\"", "viseme = \"rest\"", 1),
             _ => {}
         }
-        assert_ne!(src, MINI, "{from}");
+        assert_ne!(src, mini(), "{from}");
         match parse(&src).unwrap_err() {
             LangError::Invalid { line, message, .. } => {
                 assert!(message.contains(what), "{what} not in {message}");
@@ -299,7 +348,7 @@ fn binary_mutation_loop() {
 
 #[test]
 fn binary_errors_name_the_offset() {
-    let t = parse(MINI).unwrap();
+    let t = parse(&mini()).unwrap();
     let good = t.to_bytes();
     assert_eq!(LanguageTable::from_bytes(&good).unwrap(), t);
     let mut b = good.clone();

@@ -244,6 +244,11 @@ impl LanguageTable {
                     Item::Header("context") => {
                         raw.context.as_ref().map(|c| c.span()).unwrap_or(0..0)
                     }
+                    Item::Header("class") => raw
+                        .classes
+                        .first()
+                        .map(|c| c.get_ref().name.span())
+                        .unwrap_or(0..0),
                     Item::Header(_) => 0..0,
                     Item::Class(i) => raw
                         .classes

@@ -57,7 +57,9 @@ fn check_name(item: Item, what: &str, s: &str) -> Result<(), LangError> {
 impl LanguageTable {
     /// Checks every rule of SPEC.md: names unique and well-formed, every index in range, every
     /// number finite and plausible (targets within ±40 mm, instants in [0, 1) increasing, ...),
-    /// every phone in one class only. Cost: O(phones² + rules); no panic on any value.
+    /// every phone in one class only, every phone of `crate::phone::INVENTORY` in a class and
+    /// both halves of every diphthong in vowel classes. Cost: O(phones² + rules); no panic on
+    /// any value.
     pub fn validate(&self) -> Result<(), LangError> {
         check_name(Item::Header("name"), "language name", &self.name)?;
         if self.description.len() > MAX_DESCRIPTION_BYTES {
@@ -336,6 +338,34 @@ impl LanguageTable {
                     return Err(invalid(
                         Item::Header("context"),
                         format!("neutral class index {n} is not a vowel class"),
+                    ));
+                }
+            }
+        }
+        // Coverage: every phone of the canonical inventory is in a class, and both halves of
+        // every diphthong are in vowel classes (the player splits diphthongs into two vowels).
+        let missing = self.missing_phones(crate::phone::INVENTORY);
+        if !missing.is_empty() {
+            return Err(invalid(
+                Item::Header("class"),
+                format!("phones of the inventory in no class: {}", missing.join(" ")),
+            ));
+        }
+        for d in crate::phone::DIPHTHONGS {
+            let Some((a, b)) = crate::phone::split_diphthong(d) else {
+                continue;
+            };
+            for v in [a, b] {
+                let vowel = self
+                    .class_of(v)
+                    .and_then(|c| self.classes.get(c as usize))
+                    .is_some_and(|c| c.kind == ClassKind::Vowel);
+                if !vowel {
+                    return Err(invalid(
+                        Item::Header("class"),
+                        format!(
+                            "diphthong {d}: {v} must be in a vowel class (diphthongs play as two vowels)"
+                        ),
                     ));
                 }
             }
