@@ -152,6 +152,11 @@ impl DeformRig {
         }
         let lip = [pair_vert(rig.lip_pair[0])?, pair_vert(rig.lip_pair[1])?];
         let rest_aperture = lip[0].rest_head.z - lip[1].rest_head.z;
+        if !(rest_aperture.is_finite() && rest_aperture > -2.0) {
+            return Err(PlayerError::Rig(
+                "lip_pair must be [upper, lower]: the upper vertex lies more than 2 mm below the lower one",
+            ));
+        }
         let center_mesh = Vec3::from_array(f.to_mesh(rig.tmj));
         let out = DeformRig {
             verts,

@@ -364,6 +364,7 @@ fn bad_rigs_are_errors() {
             "lip pair not rigged",
             Box::new(|p| p.rig.lip_pair = [p.rig.corners[0] + 2, p.rig.corners[0] + 3]),
         ),
+        ("lip pair swapped", Box::new(|p| p.rig.lip_pair.reverse())),
         (
             "corner out of mesh",
             Box::new(|p| p.rig.corners[0] = 99_999),
