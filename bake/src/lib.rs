@@ -366,7 +366,7 @@ pub fn bake_with_progress(
     let pick = |above: bool| -> Option<u32> {
         let cand = |strict: bool| {
             skin_list
-                .iter()
+                .par_iter()
                 .copied()
                 .filter(|&v| {
                     let p = work[v as usize];
@@ -390,7 +390,7 @@ pub fn bake_with_progress(
     };
     let nearest = |target: Vec3| -> u32 {
         skin_list
-            .iter()
+            .par_iter()
             .copied()
             .min_by(|&a, &b| {
                 let da = work[a as usize].distance_squared(target);

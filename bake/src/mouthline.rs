@@ -26,6 +26,7 @@
 //! edge, so the lips are separated by connectivity, not by distance.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use crate::surface::{DepthGrid, Surface};
 use crate::topology::Topology;
@@ -402,30 +403,39 @@ pub fn cut(
         let (d, inside) = side_of(line, depth_mm, p);
         inside && d.abs() < eps_at(p.x)
     };
-    let mut joining = Vec::new();
-    let mut fill = Vec::new();
-    for &t in tris {
-        let base = t as usize * 3;
-        let Some(ix) = indices.get(base..base + 3) else {
-            continue;
-        };
-        let w = [0, 1, 2].map(|k| topo.weld.get(ix[k] as usize).copied().unwrap_or(0));
-        let p = w.map(|v| topo.pos[v as usize]);
-        let crossing = (0..3).any(|k| blocked(line, depth_mm, p[k], p[(k + 1) % 3]));
-        if crossing {
-            joining.push(t);
+    // Per triangle: (joining, fill, central); parallel, collected in triangle order.
+    let (l, r) = (line.left(), line.right());
+    let flags: Vec<(u32, bool, bool)> = tris
+        .par_iter()
+        .filter_map(|&t| {
+            let base = t as usize * 3;
+            let ix = indices.get(base..base + 3)?;
+            let w = [0, 1, 2].map(|k| topo.weld.get(ix[k] as usize).copied().unwrap_or(0));
+            let p = w.map(|v| topo.pos[v as usize]);
+            // Cheap rejection: entirely beside the mouth.
+            if p.iter().all(|q| q.x <= l.x) || p.iter().all(|q| q.x >= r.x) {
+                return None;
+            }
+            if !(0..3).any(|k| blocked(line, depth_mm, p[k], p[(k + 1) % 3])) {
+                return None;
+            }
             // Fill: spans from the upper lip to the lower lip away from the corners (where the
             // lips really meet, the skin across the line is commissure, not fill).
             let d = p.map(|q| side_of(line, depth_mm, q).0);
             let cx = (p[0].x + p[1].x + p[2].x) / 3.0;
-            let central = (cx - line.x_mid).abs() < FILL_LATERAL_FRACTION * line.half_width;
+            let off = (cx - line.x_mid).abs();
             let eps = eps_at(cx);
-            if central && d.iter().any(|&v| v > eps) && d.iter().any(|&v| v < -eps) {
-                fill.push(t);
-            }
-        }
-    }
+            let fill = off < FILL_LATERAL_FRACTION * line.half_width
+                && d.iter().any(|&v| v > eps)
+                && d.iter().any(|&v| v < -eps);
+            Some((t, fill, off < SEAM_LATERAL_FRACTION * line.half_width))
+        })
+        .collect();
+    let joining: Vec<u32> = flags.iter().map(|f| f.0).collect();
+    let mut fill: Vec<u32> = flags.iter().filter(|f| f.1).map(|f| f.0).collect();
+    let central_joining = flags.iter().filter(|f| f.2).count();
     let seam_vertices = (0..topo.count as u32)
+        .into_par_iter()
         .filter(|&v| {
             let x = topo.pos[v as usize].x;
             (x - line.x_mid).abs() < SEAM_LATERAL_FRACTION * line.half_width
@@ -472,7 +482,7 @@ pub fn cut(
     }
     let kind = if !fill.is_empty() {
         MouthKind::Filled
-    } else if seam_vertices > 0 || !joining.is_empty() {
+    } else if seam_vertices > 0 || central_joining > 0 {
         MouthKind::Seam
     } else {
         MouthKind::Gap

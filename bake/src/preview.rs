@@ -8,10 +8,11 @@
 //! * on every panel the **landmarks** as dots: P1 yellow, P2 magenta, P3 cyan, P4 orange, TMJ
 //!   white (a ring: it lies inside the head), and the mouth line in black.
 //!
-//! Teeth, tongue and eyes are drawn like the skin, with their own factors. Deterministic (no
-//! threads, no time): the same pack gives the same bytes.
+//! Teeth, tongue and eyes are drawn like the skin, with their own factors. Deterministic (each
+//! panel is drawn by one thread in triangle order; no time): the same pack gives the same bytes.
 
 use glam::Vec3;
+use rayon::prelude::*;
 use visema_formats::pack::HeadPack;
 
 /// Panel size in pixels.
@@ -149,107 +150,126 @@ pub fn render(pack: &HeadPack, line: &[[f32; 3]]) -> Result<Vec<u8>, String> {
         (0, ph, FRONT, &jaw_colour),
         (pw, ph, SIDE, &jaw_colour),
     ];
-    for (ox, oy, view, colours) in panels {
-        let project = |p: Vec3| -> (f32, f32, f32) {
-            let d = p - centre;
-            (
-                ox as f32 + 0.5 * pw as f32 + scale * d.dot(view.u),
-                oy as f32 + 0.5 * ph as f32 + scale * d.dot(view.v),
-                d.dot(view.toward),
-            )
-        };
-        let mut zbuf = vec![f32::NEG_INFINITY; pw * ph];
-        for tri in mesh.indices.chunks_exact(3) {
-            let ix = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-            if ix.iter().any(|&i| i >= n) {
-                continue;
-            }
-            let (a, b, c) = (head[ix[0]], head[ix[1]], head[ix[2]]);
-            let nrm = (b - a).cross(c - a).normalize_or_zero();
-            let shade = 0.3 + 0.7 * nrm.dot(view.toward).abs();
-            let s = [project(a), project(b), project(c)];
-            let minx = s
-                .iter()
-                .map(|p| p.0)
-                .fold(f32::INFINITY, f32::min)
-                .floor()
-                .max(ox as f32) as i64;
-            let maxx = s
-                .iter()
-                .map(|p| p.0)
-                .fold(f32::NEG_INFINITY, f32::max)
-                .ceil()
-                .min((ox + pw - 1) as f32) as i64;
-            let miny = s
-                .iter()
-                .map(|p| p.1)
-                .fold(f32::INFINITY, f32::min)
-                .floor()
-                .max(oy as f32) as i64;
-            let maxy = s
-                .iter()
-                .map(|p| p.1)
-                .fold(f32::NEG_INFINITY, f32::max)
-                .ceil()
-                .min((oy + ph - 1) as f32) as i64;
-            let area =
-                (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[2].0 - s[0].0) * (s[1].1 - s[0].1);
-            if area.abs() < 1e-9 {
-                continue;
-            }
-            for py in miny..=maxy {
-                for px in minx..=maxx {
-                    let (x, y) = (px as f32 + 0.5, py as f32 + 0.5);
-                    let w0 = ((s[1].0 - x) * (s[2].1 - y) - (s[2].0 - x) * (s[1].1 - y)) / area;
-                    let w1 = ((s[2].0 - x) * (s[0].1 - y) - (s[0].0 - x) * (s[2].1 - y)) / area;
-                    let w2 = 1.0 - w0 - w1;
-                    if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
-                        continue;
-                    }
-                    let z = w0 * s[0].2 + w1 * s[1].2 + w2 * s[2].2;
-                    let zi = (py as usize - oy) * pw + (px as usize - ox);
-                    if z <= zbuf[zi] {
-                        continue;
-                    }
-                    zbuf[zi] = z;
-                    let col = [0, 1, 2].map(|k| {
-                        let v = w0 * colours[ix[0]][k]
-                            + w1 * colours[ix[1]][k]
-                            + w2 * colours[ix[2]][k];
-                        (v * shade * 255.0).clamp(0.0, 255.0) as u8
-                    });
-                    canvas.put(px, py, col);
+    // Panels are independent: render them in parallel, each into its own canvas, then blit.
+    let rendered: Vec<(usize, usize, Canvas)> = panels
+        .par_iter()
+        .map(|&(bx, by, view, colours)| {
+            let (ox, oy) = (0usize, 0usize);
+            let mut canvas = Canvas {
+                w: pw,
+                h: ph,
+                rgb: vec![40; pw * ph * 3],
+            };
+            let project = |p: Vec3| -> (f32, f32, f32) {
+                let d = p - centre;
+                (
+                    ox as f32 + 0.5 * pw as f32 + scale * d.dot(view.u),
+                    oy as f32 + 0.5 * ph as f32 + scale * d.dot(view.v),
+                    d.dot(view.toward),
+                )
+            };
+            let mut zbuf = vec![f32::NEG_INFINITY; pw * ph];
+            for tri in mesh.indices.chunks_exact(3) {
+                let ix = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+                if ix.iter().any(|&i| i >= n) {
+                    continue;
                 }
-            }
-        }
-        // Mouth line.
-        for seg in line.windows(2) {
-            let (a, b) = (project(Vec3::from(seg[0])), project(Vec3::from(seg[1])));
-            let steps = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).clamp(1, 4096);
-            for k in 0..=steps {
-                let t = k as f32 / steps as f32;
-                canvas.put(
-                    (a.0 + t * (b.0 - a.0)) as i64,
-                    (a.1 + t * (b.1 - a.1)) as i64,
-                    [0, 0, 0],
-                );
-            }
-        }
-        // Landmarks.
-        for (k, m) in marks.iter().enumerate() {
-            let (x, y, _) = project(*m);
-            let (cx, cy) = (x as i64, y as i64);
-            for dy in -6i64..=6 {
-                for dx in -6i64..=6 {
-                    let r2 = dx * dx + dy * dy;
-                    let ring = k == 4;
-                    if r2 <= 36 && r2 > 20 {
-                        canvas.put(cx + dx, cy + dy, [0, 0, 0]);
-                    } else if r2 <= 20 && (!ring || r2 > 8) {
-                        canvas.put(cx + dx, cy + dy, MARKS[k]);
+                let (a, b, c) = (head[ix[0]], head[ix[1]], head[ix[2]]);
+                let nrm = (b - a).cross(c - a).normalize_or_zero();
+                let shade = 0.3 + 0.7 * nrm.dot(view.toward).abs();
+                let s = [project(a), project(b), project(c)];
+                let minx = s
+                    .iter()
+                    .map(|p| p.0)
+                    .fold(f32::INFINITY, f32::min)
+                    .floor()
+                    .max(ox as f32) as i64;
+                let maxx = s
+                    .iter()
+                    .map(|p| p.0)
+                    .fold(f32::NEG_INFINITY, f32::max)
+                    .ceil()
+                    .min((ox + pw - 1) as f32) as i64;
+                let miny = s
+                    .iter()
+                    .map(|p| p.1)
+                    .fold(f32::INFINITY, f32::min)
+                    .floor()
+                    .max(oy as f32) as i64;
+                let maxy = s
+                    .iter()
+                    .map(|p| p.1)
+                    .fold(f32::NEG_INFINITY, f32::max)
+                    .ceil()
+                    .min((oy + ph - 1) as f32) as i64;
+                let area =
+                    (s[1].0 - s[0].0) * (s[2].1 - s[0].1) - (s[2].0 - s[0].0) * (s[1].1 - s[0].1);
+                if area.abs() < 1e-9 {
+                    continue;
+                }
+                for py in miny..=maxy {
+                    for px in minx..=maxx {
+                        let (x, y) = (px as f32 + 0.5, py as f32 + 0.5);
+                        let w0 = ((s[1].0 - x) * (s[2].1 - y) - (s[2].0 - x) * (s[1].1 - y)) / area;
+                        let w1 = ((s[2].0 - x) * (s[0].1 - y) - (s[0].0 - x) * (s[2].1 - y)) / area;
+                        let w2 = 1.0 - w0 - w1;
+                        if w0 < 0.0 || w1 < 0.0 || w2 < 0.0 {
+                            continue;
+                        }
+                        let z = w0 * s[0].2 + w1 * s[1].2 + w2 * s[2].2;
+                        let zi = (py as usize - oy) * pw + (px as usize - ox);
+                        if z <= zbuf[zi] {
+                            continue;
+                        }
+                        zbuf[zi] = z;
+                        let col = [0, 1, 2].map(|k| {
+                            let v = w0 * colours[ix[0]][k]
+                                + w1 * colours[ix[1]][k]
+                                + w2 * colours[ix[2]][k];
+                            (v * shade * 255.0).clamp(0.0, 255.0) as u8
+                        });
+                        canvas.put(px, py, col);
                     }
                 }
             }
+            // Mouth line.
+            for seg in line.windows(2) {
+                let (a, b) = (project(Vec3::from(seg[0])), project(Vec3::from(seg[1])));
+                let steps =
+                    ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).clamp(1, 4096);
+                for k in 0..=steps {
+                    let t = k as f32 / steps as f32;
+                    canvas.put(
+                        (a.0 + t * (b.0 - a.0)) as i64,
+                        (a.1 + t * (b.1 - a.1)) as i64,
+                        [0, 0, 0],
+                    );
+                }
+            }
+            // Landmarks.
+            for (k, m) in marks.iter().enumerate() {
+                let (x, y, _) = project(*m);
+                let (cx, cy) = (x as i64, y as i64);
+                for dy in -6i64..=6 {
+                    for dx in -6i64..=6 {
+                        let r2 = dx * dx + dy * dy;
+                        let ring = k == 4;
+                        if r2 <= 36 && r2 > 20 {
+                            canvas.put(cx + dx, cy + dy, [0, 0, 0]);
+                        } else if r2 <= 20 && (!ring || r2 > 8) {
+                            canvas.put(cx + dx, cy + dy, MARKS[k]);
+                        }
+                    }
+                }
+            }
+            (bx, by, canvas)
+        })
+        .collect();
+    for (bx, by, panel) in rendered {
+        for y in 0..ph {
+            let src = &panel.rgb[y * pw * 3..(y + 1) * pw * 3];
+            let k = ((by + y) * canvas.w + bx) * 3;
+            canvas.rgb[k..k + pw * 3].copy_from_slice(src);
         }
     }
     let mut out = Vec::new();

@@ -64,7 +64,7 @@ impl Surface {
         } else {
             build_bvh2_from_tris(
                 &tris,
-                BvhBuildParams::fast_build(),
+                BvhBuildParams::fastest_build(),
                 &mut std::time::Duration::default(),
             )
         };

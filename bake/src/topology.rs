@@ -25,54 +25,62 @@ impl Topology {
     /// Welds all `work` positions (bitwise-equal positions share an id) and links the triangles
     /// `tris` (mesh triangle numbers) of `indices`.
     pub fn build(work: &[Vec3], indices: &[u32], tris: &[u32]) -> Topology {
-        let mut order: Vec<u32> = (0..work.len() as u32).collect();
-        let key = |i: u32| {
-            let p = work[i as usize];
-            // +0.0 and -0.0 are the same point.
-            let b = |c: f32| if c == 0.0 { 0u32 } else { c.to_bits() };
-            (b(p.x), b(p.y), b(p.z), i)
-        };
-        order.par_sort_unstable_by_key(|&i| key(i));
+        // +0.0 and -0.0 are the same point.
+        let b = |c: f32| if c == 0.0 { 0u32 } else { c.to_bits() };
+        let mut keys: Vec<(u32, u32, u32, u32)> = work
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| (b(p.x), b(p.y), b(p.z), i as u32))
+            .collect();
+        keys.par_sort_unstable();
         let mut weld = vec![0u32; work.len()];
         let mut pos = Vec::new();
         let mut last: Option<(u32, u32, u32)> = None;
-        for &i in &order {
-            let (x, y, z, _) = key(i);
+        for &(x, y, z, i) in &keys {
             if last != Some((x, y, z)) {
                 pos.push(work[i as usize]);
                 last = Some((x, y, z));
             }
             weld[i as usize] = (pos.len() - 1) as u32;
         }
+        drop(keys);
         let count = pos.len();
-        let mut edges: Vec<(u32, u32)> = Vec::with_capacity(tris.len() * 6);
-        for &t in tris {
-            let base = t as usize * 3;
-            let Some(ix) = indices.get(base..base + 3) else {
-                continue;
-            };
-            let w: Vec<u32> = ix
-                .iter()
-                .map(|&i| weld.get(i as usize).copied().unwrap_or(0))
-                .collect();
-            for k in 0..3 {
-                let (a, b) = (w[k], w[(k + 1) % 3]);
-                if a != b {
-                    edges.push((a, b));
-                    edges.push((b, a));
-                }
-            }
-        }
+        // Undirected edges packed as (min << 32) | max, sorted and deduplicated.
+        let mut edges: Vec<u64> = tris
+            .par_iter()
+            .flat_map_iter(|&t| {
+                let base = t as usize * 3;
+                let w: [u32; 3] = match indices.get(base..base + 3) {
+                    Some(ix) => [0, 1, 2].map(|k| weld.get(ix[k] as usize).copied().unwrap_or(0)),
+                    None => [0; 3],
+                };
+                (0..3).filter_map(move |k| {
+                    let (a, c) = (w[k], w[(k + 1) % 3]);
+                    (a != c).then(|| ((a.min(c) as u64) << 32) | a.max(c) as u64)
+                })
+            })
+            .collect();
         edges.par_sort_unstable();
         edges.dedup();
         let mut offsets = vec![0u32; count + 1];
-        for &(a, _) in &edges {
-            offsets[a as usize + 1] += 1;
+        for &e in &edges {
+            offsets[(e >> 32) as usize + 1] += 1;
+            offsets[(e & 0xffff_ffff) as usize + 1] += 1;
         }
         for k in 0..count {
             offsets[k + 1] += offsets[k];
         }
-        let adj = edges.into_iter().map(|(_, b)| b).collect();
+        // Filling in edge order keeps each list sorted: for vertex v the smaller neighbours
+        // (edges (a, v), increasing a) all come before the larger ones (edges (v, b)).
+        let mut fill = offsets.clone();
+        let mut adj = vec![0u32; edges.len() * 2];
+        for &e in &edges {
+            let (a, c) = ((e >> 32) as usize, (e & 0xffff_ffff) as usize);
+            adj[fill[a] as usize] = c as u32;
+            fill[a] += 1;
+            adj[fill[c] as usize] = a as u32;
+            fill[c] += 1;
+        }
         Topology {
             weld,
             count,

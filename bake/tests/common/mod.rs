@@ -161,7 +161,16 @@ pub enum Mouth {
 /// with a nose, two lips, a chin and a mouth 48 mm wide at y = -45 mm. Quads when `quads`.
 /// Returns the skin (positions, faces) with faces as index lists.
 pub fn ellipsoid_head(mouth: Mouth, quads: bool) -> (Vec<[f32; 3]>, Vec<Vec<u32>>) {
-    let (nu, nv) = (300usize, 440usize);
+    ellipsoid_head_res(mouth, quads, 300, 440)
+}
+
+/// [`ellipsoid_head`] with `nu` columns and `nv` rows (2 nu nv triangles).
+pub fn ellipsoid_head_res(
+    mouth: Mouth,
+    quads: bool,
+    nu: usize,
+    nv: usize,
+) -> (Vec<[f32; 3]>, Vec<Vec<u32>>) {
     let (a, b, c) = (75.0f32, 105.0f32, 90.0f32);
     let ym = -45.0f32;
     let g = |x: f32, y: f32, x0: f32, y0: f32, sx: f32, sy: f32| {
