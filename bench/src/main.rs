@@ -1,1 +1,221 @@
-fn main() {}
+//! `visema-bench [--quick] [--json FILE] [--sizes N,N,...] [--no-wasm]`
+//!
+//! Builds the reference head at 10k, 100k and 1M triangles (`--quick`: 10k and 100k), bakes
+//! each, times a player frame against the three baselines, measures pack sizes, quantization
+//! error, heap use and the wasm runtime's size, prints one table with the ratios and the goals,
+//! and with `--json FILE` writes the results (schema of issue 6). Progress goes to stderr.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use visema_bench::alloc_count::CountingAlloc;
+use visema_bench::report::{FrameNs, Results, SizeResult};
+use visema_bench::timing::{Budget, measure};
+use visema_bench::workload::{BenchError, QUICK_SIZES, SIZES, Workload, bake_glb};
+use visema_bench::{memory, wasm};
+use visema_formats::pack::{Section, list_sections};
+
+#[global_allocator]
+static ALLOC: CountingAlloc = CountingAlloc;
+
+struct Args {
+    quick: bool,
+    json: Option<PathBuf>,
+    sizes: Option<Vec<usize>>,
+    wasm: bool,
+}
+
+const USAGE: &str = "usage: visema-bench [--quick] [--json FILE] [--sizes N,N,...] [--no-wasm]";
+
+fn parse_args() -> Result<Args, String> {
+    let mut a = Args {
+        quick: false,
+        json: None,
+        sizes: None,
+        wasm: true,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(arg) = it.next() {
+        match arg.as_str() {
+            "--quick" => a.quick = true,
+            "--no-wasm" => a.wasm = false,
+            "--json" => a.json = Some(PathBuf::from(it.next().ok_or("--json needs a file name")?)),
+            "--sizes" => {
+                let v = it.next().ok_or("--sizes needs a list like 10000,100000")?;
+                let sizes = v
+                    .split(',')
+                    .map(|s| s.trim().parse::<usize>())
+                    .collect::<Result<Vec<_>, _>>()
+                    .map_err(|_| format!("--sizes {v:?}: use triangle counts like 10000,100000"))?;
+                a.sizes = Some(sizes);
+            }
+            "-h" | "--help" => return Err(USAGE.to_string()),
+            // `cargo bench` passes `--bench` to every target; ignore it.
+            "--bench" => {}
+            other => return Err(format!("unknown argument {other:?}\n{USAGE}")),
+        }
+    }
+    Ok(a)
+}
+
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{cpu}, {cores} cores, {}", std::env::consts::OS)
+}
+
+/// Median of several bakes for small sizes (the first bake is the workload's own).
+fn bake_runs(w: &Workload, quick: bool) -> Result<(f64, Vec<(String, f64)>), BenchError> {
+    let extra = if quick || w.triangles > 300_000 { 0 } else { 2 };
+    let mut runs = vec![(w.bake.total_ms, w.bake.stages.clone())];
+    for _ in 0..extra {
+        let (_, t) = bake_glb(&w.glb)?;
+        runs.push((t.total_ms, t.stages));
+    }
+    runs.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(runs.swap_remove(runs.len() / 2))
+}
+
+fn run(args: &Args) -> Result<Results, BenchError> {
+    let sizes = args.sizes.clone().unwrap_or_else(|| {
+        if args.quick {
+            QUICK_SIZES.to_vec()
+        } else {
+            SIZES.to_vec()
+        }
+    });
+    let budget = if args.quick {
+        Budget::QUICK
+    } else {
+        Budget::FULL
+    };
+    let mut results = Vec::new();
+    let mut mem = None;
+    for &n in &sizes {
+        eprintln!("visema-bench: {n} triangles: generating and baking the reference head");
+        let w = Workload::build(n)?;
+        let (bake_total_ms, bake_stages) = bake_runs(&w, args.quick)?;
+        eprintln!(
+            "visema-bench: {} triangles, {} vertices, {} rig vertices; bake {:.0} ms; timing frames",
+            w.triangles, w.vertices, w.affected_vertices, bake_total_ms
+        );
+        let stream = w.stream()?;
+        let mut st = w.frame_state();
+        let visema = measure(budget, || w.visema_frame(&stream, &mut st)).median_ns;
+        let mut st = w.frame_state();
+        let dense = measure(budget, || w.dense_frame(&mut st)).median_ns;
+        let mut st = w.frame_state();
+        let sph = measure(budget, || w.spheroids_frame(&stream, &mut st)).median_ns;
+        let mut st = w.frame_state();
+        let copy = measure(budget, || w.copy_frame(&mut st)).median_ns;
+        let rig_bytes = list_sections(&w.pack_bytes)
+            .map_err(|e| format!("pack sections: {e}"))?
+            .iter()
+            .filter(|s| s.section == Section::Rig)
+            .map(|s| s.length)
+            .sum();
+        // Memory at the size the frame goals are stated at (or the largest below it).
+        if mem.is_none() || w.triangles <= 150_000 {
+            mem = Some((w.triangles, memory::measure(&w.pack_bytes)?));
+        }
+        results.push(SizeResult {
+            triangles: w.triangles,
+            vertices: w.vertices,
+            affected_vertices: w.affected_vertices,
+            frame_ns: FrameNs {
+                visema,
+                dense_blendshapes: dense,
+                spheroids_per_frame: sph,
+                copy,
+            },
+            bake_total_ms,
+            bake_stages,
+            pack_bytes: w.pack_bytes.len(),
+            rig_bytes,
+            glb_bytes: w.glb.len(),
+            max_position_error_mm: w.max_position_error_mm,
+        });
+    }
+    let (memory_triangles, m) = mem.ok_or("no sizes to run")?;
+    let wasm = if args.wasm {
+        eprintln!("visema-bench: building visema-wasm for {}", wasm::TARGET);
+        match wasm::measure() {
+            wasm::WasmSize::Built { bytes, .. } => Ok(bytes),
+            wasm::WasmSize::Skipped(why) => {
+                eprintln!("visema-bench: wasm size skipped: {why}");
+                Err(why)
+            }
+        }
+    } else {
+        Err("--no-wasm".to_string())
+    };
+    let command = std::iter::once("visema-bench".to_string())
+        .chain(std::env::args().skip(1).filter(|a| a != "--bench"))
+        .collect::<Vec<_>>()
+        .join(" ");
+    Ok(Results {
+        sizes: results,
+        memory_triangles,
+        allocations_per_frame: m.allocations_per_frame,
+        steady_heap_bytes: m.steady_heap_bytes,
+        peak_heap_bytes: m.peak_heap_bytes,
+        memory_pack_bytes: m.pack_bytes,
+        wasm,
+        machine: machine(),
+        command,
+    })
+}
+
+fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes)?;
+    std::fs::rename(&tmp, path)
+}
+
+fn main() -> ExitCode {
+    let args = match parse_args() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("{e}");
+            return ExitCode::from(2);
+        }
+    };
+    let results = match run(&args) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("visema-bench: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    println!(
+        "Machine: {}. Command: `{}`.\n",
+        results.machine, results.command
+    );
+    print!("{}", results.table());
+    if let Some(path) = &args.json {
+        let mut text = match serde_json::to_vec_pretty(&results.to_json()) {
+            Ok(t) => t,
+            Err(e) => {
+                eprintln!("visema-bench: JSON: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        text.push(b'\n');
+        if let Err(e) = write_atomic(path, &text) {
+            eprintln!("visema-bench: cannot write {}: {e}", path.display());
+            return ExitCode::FAILURE;
+        }
+        eprintln!("visema-bench: wrote {}", path.display());
+    }
+    ExitCode::SUCCESS
+}

@@ -1,0 +1,41 @@
+//! Criterion benchmark of the bake (load + all stages) of the reference head at 10k, 100k and
+//! 1M triangles (`VISEMA_BENCH_SIZES` to choose). Per-stage times come from the bake's report;
+//! the `visema-bench` binary prints them.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use visema_bake::headgen::{self, HeadParams};
+use visema_bench::workload::{SIZES, bake_glb, minimal_glb};
+
+fn sizes() -> Vec<usize> {
+    std::env::var("VISEMA_BENCH_SIZES")
+        .ok()
+        .and_then(|v| v.split(',').map(|s| s.trim().parse().ok()).collect())
+        .unwrap_or_else(|| SIZES.to_vec())
+}
+
+fn bake(c: &mut Criterion) {
+    let mut g = c.benchmark_group("bake");
+    g.sample_size(10);
+    for n in sizes() {
+        let head = match headgen::generate(&HeadParams { triangles: n }) {
+            Ok(h) => h,
+            Err(e) => {
+                eprintln!("bake bench: {n} triangles: {e}");
+                continue;
+            }
+        };
+        let glb = minimal_glb(&head);
+        drop(head);
+        if let Err(e) = bake_glb(&glb) {
+            eprintln!("bake bench: {n} triangles: {e}");
+            continue;
+        }
+        g.bench_function(format!("{n}"), |b| {
+            b.iter(|| bake_glb(&glb).map(|(o, _)| o.bytes.len()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bake);
+criterion_main!(benches);

@@ -1,0 +1,48 @@
+//! Criterion benchmark of one player frame (positions and normals) against the three
+//! baselines, on the reference head at 10k, 100k and 1M triangles (the same workloads as the
+//! `visema-bench` binary; `VISEMA_BENCH_SIZES=10000,100000` to choose sizes).
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use visema_bench::workload::{SIZES, Workload};
+
+fn sizes() -> Vec<usize> {
+    std::env::var("VISEMA_BENCH_SIZES")
+        .ok()
+        .and_then(|v| v.split(',').map(|s| s.trim().parse().ok()).collect())
+        .unwrap_or_else(|| SIZES.to_vec())
+}
+
+fn frame(c: &mut Criterion) {
+    for n in sizes() {
+        let w = match Workload::build(n) {
+            Ok(w) => w,
+            Err(e) => {
+                eprintln!("frame bench: {n} triangles: {e}");
+                continue;
+            }
+        };
+        let stream = match w.stream() {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("frame bench: {n} triangles: {e}");
+                continue;
+            }
+        };
+        let mut g = c.benchmark_group(format!("frame/{n}"));
+        g.throughput(Throughput::Elements(w.vertices as u64));
+        let mut st = w.frame_state();
+        g.bench_function("visema", |b| b.iter(|| w.visema_frame(&stream, &mut st)));
+        let mut st = w.frame_state();
+        g.bench_function("dense_blendshapes", |b| b.iter(|| w.dense_frame(&mut st)));
+        let mut st = w.frame_state();
+        g.bench_function("spheroids_per_frame", |b| {
+            b.iter(|| w.spheroids_frame(&stream, &mut st))
+        });
+        let mut st = w.frame_state();
+        g.bench_function("copy", |b| b.iter(|| w.copy_frame(&mut st)));
+        g.finish();
+    }
+}
+
+criterion_group!(benches, frame);
+criterion_main!(benches);

@@ -1,0 +1,42 @@
+//! Runs one workload's frames in a loop, for profilers (`perf record`, callgrind):
+//! `profile_frame [visema|dense|spheroids|copy] [TRIANGLES] [SECONDS]`.
+
+use std::time::{Duration, Instant};
+
+use visema_bench::workload::Workload;
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let which = args.first().map_or("visema", String::as_str).to_string();
+    let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let secs: f64 = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(5.0);
+    let w = match Workload::build(n) {
+        Ok(w) => w,
+        Err(e) => {
+            eprintln!("profile_frame: {e}");
+            std::process::exit(1);
+        }
+    };
+    let stream = match w.stream() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("profile_frame: {e}");
+            std::process::exit(1);
+        }
+    };
+    let mut st = w.frame_state();
+    let (t, mut frames) = (Instant::now(), 0u64);
+    while t.elapsed() < Duration::from_secs_f64(secs) {
+        for _ in 0..16 {
+            match which.as_str() {
+                "dense" => w.dense_frame(&mut st),
+                "spheroids" => w.spheroids_frame(&stream, &mut st),
+                "copy" => w.copy_frame(&mut st),
+                _ => w.visema_frame(&stream, &mut st),
+            }
+        }
+        frames += 16;
+    }
+    let per = t.elapsed().as_secs_f64() * 1e9 / frames as f64;
+    println!("{which}: {frames} frames, {per:.0} ns per frame");
+}

@@ -1,0 +1,21 @@
+//! visema-bench: the numbers a user would compare, each against a baseline in the same run, on
+//! the reference head at about 10k, 100k and 1M triangles (issue 6).
+//!
+//! * [`workload`]: one size of the reference head, baked, with the player and the baselines
+//!   ready to run frames of the same utterance: used by the criterion benches
+//!   (`cargo bench -p visema-bench`) and by the `visema-bench` binary alike.
+//! * [`baselines`]: (a) dense blend shapes with 15 morph targets, (c) the buffer copy;
+//!   [`spheroids`]: (b) the paper's desktop approach (spheroids evaluated every frame).
+//! * [`timing`]: the binary's robust timing (warm-up, samples, median).
+//! * [`alloc_count`] and [`memory`]: heap accounting with a counting global allocator.
+//! * [`wasm`]: the runtime's size for `wasm32-unknown-unknown`.
+//! * [`report`]: the table and the JSON (`--json FILE`).
+
+pub mod alloc_count;
+pub mod baselines;
+pub mod memory;
+pub mod report;
+pub mod spheroids;
+pub mod timing;
+pub mod wasm;
+pub mod workload;

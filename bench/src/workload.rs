@@ -1,0 +1,369 @@
+//! The workloads, shared by the criterion benches and the `visema-bench` binary: one reference
+//! head at a given triangle count, baked, with the player and the three baselines ready to run
+//! frames of the same utterance over the same mesh.
+
+use std::error::Error;
+use std::time::Instant;
+
+use serde_json::json;
+use visema_bake::headgen::{self, HeadParams, write_glb_container};
+use visema_bake::{BakeOptions, MeshFormat, SourceMesh, load_mesh_bytes};
+use visema_formats::pack::{self, HeadPack};
+use visema_player::{Player, Pose, Stream, StreamOptions, builtin_table};
+
+use crate::baselines::{DenseBlendShapes, copy_frame};
+use crate::spheroids::DesktopSpheroids;
+
+/// The triangle counts of the full run (the 10k, 100k and 1M).
+pub const SIZES: [usize; 3] = [10_000, 100_000, 1_000_000];
+/// The triangle counts of `--quick`.
+pub const QUICK_SIZES: [usize; 2] = [10_000, 100_000];
+
+/// Number of morph targets of the dense blend-shape baseline (one per viseme, as blend-shape
+/// lip-sync rigs have).
+pub const DENSE_TARGETS: usize = 15;
+
+/// Frames per second at which the utterance is sampled.
+pub const FPS: f64 = 60.0;
+
+/// The utterance every workload plays (pt-BR canonical phones and durations in seconds):
+/// "papai e mamãe só fichá-la", chosen for its bilabial closures, rounding and jaw opening.
+pub const UTTERANCE: &[(&str, f64)] = &[
+    ("_", 0.15),
+    ("p", 0.08),
+    ("a", 0.14),
+    ("p", 0.08),
+    ("a", 0.12),
+    ("j", 0.06),
+    ("i", 0.10),
+    ("m", 0.08),
+    ("a", 0.12),
+    ("m", 0.08),
+    ("ɐ̃", 0.12),
+    ("j", 0.06),
+    ("s", 0.10),
+    ("ɔ", 0.14),
+    ("f", 0.09),
+    ("i", 0.10),
+    ("ʃ", 0.10),
+    ("a", 0.12),
+    ("l", 0.07),
+    ("a", 0.15),
+    ("_", 0.20),
+];
+
+/// The utterance as `(phone, start_s, end_s)`.
+pub fn utterance() -> Vec<(&'static str, f64, f64)> {
+    let mut t = 0.0;
+    UTTERANCE
+        .iter()
+        .map(|&(p, d)| {
+            let s = t;
+            t += d;
+            (p, s, t)
+        })
+        .collect()
+}
+
+/// A boxed error with a message saying which step failed.
+pub type BenchError = Box<dyn Error + Send + Sync>;
+
+fn step<T, E: std::fmt::Display>(what: &str, r: Result<T, E>) -> Result<T, BenchError> {
+    r.map_err(|e| format!("{what}: {e}").into())
+}
+
+/// Writes a .glb holding only positions, normals and indices (one mesh and node per part, named
+/// as the generator names them), the "input .glb" the pack size is compared with.
+pub fn minimal_glb(head: &headgen::Head) -> Vec<u8> {
+    let mut bin: Vec<u8> = Vec::new();
+    let mut views = Vec::new();
+    let mut accessors = Vec::new();
+    let mut meshes = Vec::new();
+    let mut nodes = Vec::new();
+    let mut view = |bin: &mut Vec<u8>, bytes: &[u8], target: u32| {
+        while bin.len() & 3 != 0 {
+            bin.push(0);
+        }
+        views.push(json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": bytes.len(), "target": target}));
+        bin.extend_from_slice(bytes);
+        views.len() - 1
+    };
+    for (i, part) in head.parts.iter().enumerate() {
+        let m = &part.mesh;
+        let flat = |v: &[[f32; 3]]| -> Vec<u8> {
+            v.iter().flatten().flat_map(|c| c.to_le_bytes()).collect()
+        };
+        let mut lo = [f32::INFINITY; 3];
+        let mut hi = [f32::NEG_INFINITY; 3];
+        for p in &m.positions {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let pv = view(&mut bin, &flat(&m.positions), 34962);
+        accessors.push(
+            json!({"bufferView": pv, "componentType": 5126, "count": m.positions.len(),
+            "type": "VEC3", "min": lo.map(f64::from), "max": hi.map(f64::from)}),
+        );
+        let nv = view(&mut bin, &flat(&m.normals), 34962);
+        accessors.push(json!({"bufferView": nv, "componentType": 5126, "count": m.normals.len(), "type": "VEC3"}));
+        let small = m.positions.len() <= usize::from(u16::MAX);
+        let ib: Vec<u8> = m
+            .triangles
+            .iter()
+            .flatten()
+            .flat_map(|&i| {
+                if small {
+                    (i as u16).to_le_bytes().to_vec()
+                } else {
+                    i.to_le_bytes().to_vec()
+                }
+            })
+            .collect();
+        let iv = view(&mut bin, &ib, 34963);
+        accessors.push(
+            json!({"bufferView": iv, "componentType": if small { 5123 } else { 5125 },
+            "count": m.triangles.len() * 3, "type": "SCALAR"}),
+        );
+        let a = accessors.len() - 3;
+        meshes.push(json!({"name": part.name, "primitives": [{
+            "attributes": {"POSITION": a, "NORMAL": a + 1}, "indices": a + 2, "mode": 4}]}));
+        nodes.push(json!({"name": part.name, "mesh": i}));
+    }
+    while bin.len() & 3 != 0 {
+        bin.push(0);
+    }
+    let ids: Vec<usize> = (0..nodes.len()).collect();
+    let doc = json!({
+        "asset": {"version": "2.0", "generator": "visema-bench"},
+        "scene": 0, "scenes": [{"nodes": ids}], "nodes": nodes, "meshes": meshes,
+        "accessors": accessors, "bufferViews": views, "buffers": [{"byteLength": bin.len()}],
+    });
+    write_glb_container(&doc, &bin)
+}
+
+/// Bake timings of one run, ms.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakeTimes {
+    /// Total over the stages (load included).
+    pub total_ms: f64,
+    /// Per stage, in pipeline order (`load` first, then the bake report's stages).
+    pub stages: Vec<(String, f64)>,
+}
+
+/// Loads and bakes `glb` once, timing the load and taking the other stages from the bake's
+/// report. Returns the bake output too.
+pub fn bake_glb(glb: &[u8]) -> Result<(visema_bake::BakeOutput, BakeTimes), BenchError> {
+    let t = Instant::now();
+    let src: SourceMesh = step(
+        "loading the reference head",
+        load_mesh_bytes(glb, MeshFormat::Glb, "reference.glb", None),
+    )?;
+    let load_ms = t.elapsed().as_secs_f64() * 1e3;
+    let out = step(
+        "baking the reference head",
+        visema_bake::bake(&src, &BakeOptions::default()),
+    )?;
+    let mut stages = vec![("load".to_string(), load_ms)];
+    stages.extend(out.report.stages.iter().map(|s| (s.stage.clone(), s.ms)));
+    let total_ms = stages.iter().map(|s| s.1).sum();
+    Ok((out, BakeTimes { total_ms, stages }))
+}
+
+/// One size: the head, its bake, the decoded pack, the player and the baselines.
+pub struct Workload {
+    /// Triangle count of the generated head.
+    pub triangles: usize,
+    /// Vertex count.
+    pub vertices: usize,
+    /// Vertices the rig moves (`rig.vertices.len()`).
+    pub affected_vertices: usize,
+    /// The input .glb (positions, normals, indices).
+    pub glb: Vec<u8>,
+    /// The pack's bytes.
+    pub pack_bytes: Vec<u8>,
+    /// The pack as the player sees it (decoded, quantized).
+    pub pack: HeadPack,
+    /// The first bake's timings.
+    pub bake: BakeTimes,
+    /// Largest distance between a source position and its decoded pack position, mm.
+    pub max_position_error_mm: f64,
+    /// The bound [`pack::position_error_bound`] gives, as a length in mm.
+    pub position_error_bound_mm: f64,
+    /// The player.
+    pub player: Player,
+    /// Baseline (a).
+    pub dense: DenseBlendShapes,
+    /// Baseline (b).
+    pub desktop: DesktopSpheroids,
+    /// Sample times of the utterance, s (60 fps, from 0 to the end of the utterance).
+    pub times: Vec<f64>,
+}
+
+/// Output buffers and the frame counter of one benchmark loop.
+pub struct FrameState {
+    /// Positions, mesh frame.
+    pub positions: Vec<[f32; 3]>,
+    /// Normals, mesh frame.
+    pub normals: Vec<[f32; 3]>,
+    /// Index of the next frame in [`Workload::times`].
+    pub next: usize,
+    weights: [f32; DENSE_TARGETS],
+}
+
+impl Workload {
+    /// Generates the head at `triangles`, writes its .glb, bakes it, and builds the player and
+    /// the baselines. Cost: dominated by the bake (seconds at a million triangles).
+    pub fn build(triangles: usize) -> Result<Workload, BenchError> {
+        let head = step(
+            "generating the reference head",
+            headgen::generate(&HeadParams { triangles }),
+        )?;
+        let glb = minimal_glb(&head);
+        drop(head);
+        let (out, bake) = bake_glb(&glb)?;
+        let pack = step("decoding the pack", pack::read(&out.bytes))?;
+        let mm = f64::from(pack.frame.mm_per_unit);
+        let max_position_error_mm = out
+            .pack
+            .mesh
+            .positions
+            .iter()
+            .zip(&pack.mesh.positions)
+            .map(|(a, b)| {
+                let d: f64 = (0..3)
+                    .map(|k| (f64::from(a[k]) - f64::from(b[k])).powi(2))
+                    .sum();
+                d.sqrt() * mm
+            })
+            .fold(0.0, f64::max);
+        let bound = pack::position_error_bound(&out.pack.mesh);
+        let position_error_bound_mm = bound
+            .iter()
+            .map(|c| f64::from(*c).powi(2))
+            .sum::<f64>()
+            .sqrt()
+            * mm;
+        let table = step("loading the pt-BR table", builtin_table("pt-BR"))?;
+        let player = step("building the player", Player::new(&pack, table))?;
+        let dense = dense_from_player(&player)?;
+        let desktop = DesktopSpheroids::new(&pack, &out.report.regions);
+        let end = utterance().last().map_or(0.0, |u| u.2);
+        let times = (0..=(end * FPS).ceil() as usize)
+            .map(|k| k as f64 / FPS)
+            .collect();
+        Ok(Workload {
+            triangles: pack.mesh.indices.len() / 3,
+            vertices: pack.mesh.positions.len(),
+            affected_vertices: pack.rig.vertices.len(),
+            glb,
+            pack_bytes: out.bytes,
+            pack,
+            bake,
+            max_position_error_mm,
+            position_error_bound_mm,
+            player,
+            dense,
+            desktop,
+            times,
+        })
+    }
+
+    /// A finished stream of [`UTTERANCE`].
+    pub fn stream(&self) -> Result<Stream<'_>, BenchError> {
+        step(
+            "pushing the utterance",
+            self.player.batch(utterance(), StreamOptions::default()),
+        )
+    }
+
+    /// Fresh output buffers, initialised from the rest mesh (as an app does once).
+    pub fn frame_state(&self) -> FrameState {
+        FrameState {
+            positions: self.player.rest_positions().to_vec(),
+            normals: self.player.rest_normals().to_vec(),
+            next: 0,
+            weights: [0.0; DENSE_TARGETS],
+        }
+    }
+
+    fn next_time(&self, st: &mut FrameState) -> f64 {
+        let t = self.times[st.next % self.times.len()];
+        st.next = (st.next + 1) % self.times.len();
+        t
+    }
+
+    /// One visema frame: the pose at the next frame time, then the deformation into the
+    /// buffers. Cost: O(log targets + rig vertices).
+    pub fn visema_frame(&self, stream: &Stream<'_>, st: &mut FrameState) {
+        let t = self.next_time(st);
+        let pose = stream.pose_at(t).unwrap_or(Pose::REST);
+        // The buffers come from `frame_state`, so the size check cannot fail.
+        let _ = self
+            .player
+            .deform(&pose, &mut st.positions, &mut st.normals);
+    }
+
+    /// One frame of baseline (a): 15 dense morph targets blended with weights that change every
+    /// frame (all non-zero, as when a viseme track cross-fades; the cost does not depend on
+    /// their values). Cost: O(15 × vertices).
+    pub fn dense_frame(&self, st: &mut FrameState) {
+        let t = self.next_time(st) as f32;
+        for (k, w) in st.weights.iter_mut().enumerate() {
+            *w = (0.5 + 0.5 * (7.0 * t + k as f32).sin()) / DENSE_TARGETS as f32;
+        }
+        self.dense
+            .frame(&st.weights, &mut st.positions, &mut st.normals);
+    }
+
+    /// One frame of baseline (b): the pose, then the spheroids evaluated for every vertex.
+    /// Cost: O(vertices) with the region functions per vertex.
+    pub fn spheroids_frame(&self, stream: &Stream<'_>, st: &mut FrameState) {
+        let t = self.next_time(st);
+        let pose = stream.pose_at(t).unwrap_or(Pose::REST);
+        self.desktop
+            .frame(&pose, &mut st.positions, &mut st.normals);
+    }
+
+    /// One frame of baseline (c): copy the rest buffers. Cost: 24 bytes per vertex.
+    pub fn copy_frame(&self, st: &mut FrameState) {
+        copy_frame(
+            self.player.rest_positions(),
+            self.player.rest_normals(),
+            &mut st.positions,
+            &mut st.normals,
+        );
+    }
+}
+
+/// The dense baseline with real viseme shapes: 15 visemes spread over the player's table, each
+/// posed statically and deformed by the player; the morph target is the difference from rest,
+/// stored densely (every vertex, zeros included) as a dense blend-shape rig does.
+pub fn dense_from_player(player: &Player) -> Result<DenseBlendShapes, BenchError> {
+    let n = player.table().visemes.len();
+    if n == 0 {
+        return Err("the pt-BR table has no visemes".into());
+    }
+    let rest_p = player.rest_positions();
+    let rest_n = player.rest_normals();
+    let mut targets = Vec::with_capacity(DENSE_TARGETS);
+    for k in 0..DENSE_TARGETS {
+        let index = (k * n / DENSE_TARGETS) as u16;
+        let disp = player
+            .viseme_targets(index)
+            .ok_or("viseme index out of the table")?;
+        let pose = player.pose_from_displacements(disp);
+        let mut p = rest_p.to_vec();
+        let mut q = rest_n.to_vec();
+        step("deforming a viseme", player.deform(&pose, &mut p, &mut q))?;
+        let sub = |a: &[[f32; 3]], b: &[[f32; 3]]| -> Vec<[f32; 3]> {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| [x[0] - y[0], x[1] - y[1], x[2] - y[2]])
+                .collect()
+        };
+        targets.push((sub(&p, rest_p), sub(&q, rest_n)));
+    }
+    Ok(DenseBlendShapes::from_targets(rest_p, rest_n, targets))
+}
