@@ -495,6 +495,44 @@ pub fn bake_with_progress(
             .partition_point(|p| p.first_vertex as usize <= v)
             .saturating_sub(1)
     };
+    // A closed seam is opened: its vertices stay with the upper lip and get a copy for the
+    // lower lip's triangles, so the lips can part.
+    let mut seam_weld = vec![false; topo.count];
+    if cut.kind == mouthline::MouthKind::Seam {
+        for &w in &cut.seam {
+            seam_weld[w as usize] = true;
+        }
+    }
+    let mut split_map: std::collections::BTreeMap<u32, Vec<u32>> = Default::default();
+    if cut.kind == mouthline::MouthKind::Seam {
+        for &t in &skin_tris {
+            let ix = &src.indices[3 * t as usize..3 * t as usize + 3];
+            let on: Vec<bool> = ix
+                .iter()
+                .map(|&i| seam_weld[topo.weld[i as usize] as usize])
+                .collect();
+            if !on.iter().any(|&b| b) || on.iter().all(|&b| b) {
+                continue;
+            }
+            let (sum, cnt) = ix
+                .iter()
+                .zip(&on)
+                .filter(|(_, o)| !**o)
+                .map(|(&i, _)| mouthline::side_of(&line, cut.depth_mm, work[i as usize]).0)
+                .fold((0.0f32, 0), |(a, c), d| (a + d, c + 1));
+            if cnt > 0 && sum / (cnt as f32) < 0.0 {
+                for (&i, &o) in ix.iter().zip(&on) {
+                    if o {
+                        split_map.entry(i).or_default().push(t);
+                    }
+                }
+            }
+        }
+    }
+    let splits: Vec<pack::Split> = split_map
+        .into_iter()
+        .map(|(vertex, triangles)| pack::Split { vertex, triangles })
+        .collect();
     let per_vertex: Vec<(f32, f32, f32, f32, f32)> = (0..n)
         .into_par_iter()
         .map(|v| {
@@ -505,7 +543,11 @@ pub fn bake_with_progress(
             match role {
                 Role::Skin => {
                     let wv = topo.weld[v] as usize;
-                    let lip = reg.lip[wv];
+                    let lip = if seam_weld[wv] {
+                        regions::Lip::Upper
+                    } else {
+                        reg.lip[wv]
+                    };
                     let f = reg.factor[wv];
                     let (u, l) = match lip {
                         regions::Lip::Upper => (f, 0.0),
@@ -519,13 +561,55 @@ pub fn bake_with_progress(
             }
         })
         .collect();
-    let verts = pack::VertexRig {
-        upper: per_vertex.iter().map(|t| t.0).collect(),
-        lower: per_vertex.iter().map(|t| t.1).collect(),
-        corner: per_vertex.iter().map(|t| t.2).collect(),
-        side: per_vertex.iter().map(|t| t.3).collect(),
-        jaw: per_vertex.iter().map(|t| t.4).collect(),
+    // Apply the split: the copies are lower-lip vertices at the same place.
+    let split_src;
+    let (src_out, parts_out, old_to_new, copies): (
+        &SourceMesh,
+        Vec<load::Part>,
+        Vec<u32>,
+        Vec<u32>,
+    ) = if splits.is_empty() {
+        (src, parts.clone(), (0..n as u32).collect(), Vec::new())
+    } else {
+        let (m, p, o, c) = pack::split_vertices(src, &parts, &splits);
+        split_src = m;
+        (&split_src, p, o, c)
     };
+    let n_out = src_out.positions.len();
+    let mut per_out = vec![(0.0f32, 0.0f32, 0.0f32, 0.0f32, 0.0f32); n_out];
+    for (v, vals) in per_vertex.iter().enumerate() {
+        per_out[old_to_new[v] as usize] = *vals;
+    }
+    for (s_k, sp) in splits.iter().enumerate() {
+        let v = sp.vertex as usize;
+        let p = work[v];
+        let dx = p.x - origin.x;
+        let f = reg.factor[topo.weld[v] as usize];
+        per_out[copies[s_k] as usize] = (
+            0.0,
+            f,
+            spheroids.corner(dx),
+            spheroids.side(dx),
+            jaw_model.skin(p, regions::Lip::Lower),
+        );
+    }
+    let verts = pack::VertexRig {
+        upper: per_out.iter().map(|t| t.0).collect(),
+        lower: per_out.iter().map(|t| t.1).collect(),
+        corner: per_out.iter().map(|t| t.2).collect(),
+        side: per_out.iter().map(|t| t.3).collect(),
+        jaw: per_out.iter().map(|t| t.4).collect(),
+    };
+    // With a split seam the lip pair is the seam vertex nearest the mouth centre and its copy.
+    let (lip_up, lip_dn) = match splits.iter().enumerate().min_by(|(_, a), (_, b)| {
+        let da = work[a.vertex as usize].distance_squared(q);
+        let db = work[b.vertex as usize].distance_squared(q);
+        da.total_cmp(&db).then(a.vertex.cmp(&b.vertex))
+    }) {
+        Some((k, sp)) => (old_to_new[sp.vertex as usize], copies[k]),
+        None => (old_to_new[lip_up as usize], old_to_new[lip_dn as usize]),
+    };
+    let (corner_l, corner_r) = (old_to_new[corner_l as usize], old_to_new[corner_r as usize]);
     timer.lap("jaw");
 
     // Pack.
@@ -550,8 +634,9 @@ pub fn bake_with_progress(
         tmj: head(found.tmj.point),
         lip_pair: [lip_up, lip_dn],
         corners: [corner_l, corner_r],
-        mouth_width_mm: work[corner_l as usize]
-            .distance(work[corner_r as usize])
+        mouth_width_mm: (Vec3::from(src_out.positions[corner_l as usize])
+            .distance(Vec3::from(src_out.positions[corner_r as usize]))
+            * fc.mm_per_unit)
             .max(0.1),
         vertices: Vec::new(),
     };
@@ -560,7 +645,7 @@ pub fn bake_with_progress(
     } else {
         Vec::new()
     };
-    let mesh = pack::mesh(src, &parts, &dropped);
+    let mesh = pack::mesh(src_out, &parts_out, &dropped);
     let mut params = vec![
         ("unit".to_string(), fc.unit.name().to_string()),
         (
@@ -573,6 +658,7 @@ pub fn bake_with_progress(
         ),
         ("mouth".to_string(), cut.kind.name().to_string()),
         ("dropped_triangles".to_string(), dropped.len().to_string()),
+        ("split_vertices".to_string(), splits.len().to_string()),
         (
             "landmarks".to_string(),
             if opts.landmarks.is_some() {
@@ -588,7 +674,7 @@ pub fn bake_with_progress(
             params.push((format!("role.{}", p.name), p.role.name().to_string()));
         }
     }
-    let head_pack = pack::assemble(mesh, head_frame, rig, &verts, src, params);
+    let head_pack = pack::assemble(mesh, head_frame, rig, &verts, src_out, params);
     let bytes = pack::encode(file, &head_pack)?;
     timer.lap("pack");
 
@@ -601,7 +687,7 @@ pub fn bake_with_progress(
     };
     let rv = &head_pack.rig.vertices;
     let counts = report::Counts {
-        vertices: n,
+        vertices: n_out,
         triangles: src.triangle_count(),
         triangles_written: head_pack.mesh.indices.len() / 3,
         welded_vertices: topo.count,
@@ -661,6 +747,7 @@ pub fn bake_with_progress(
             gap_fill_triangles: cut.fill.len(),
             dropped_triangles: dropped.len(),
             seam_vertices: cut.seam_vertices,
+            split_vertices: splits.len(),
         },
         regions: report::RegionReport {
             lateral_mm: spheroids.a,

@@ -356,6 +356,8 @@ pub struct MouthCut {
     pub fill: Vec<u32>,
     /// Number of welded vertices lying on the line (shared by both lips: a closed seam).
     pub seam_vertices: usize,
+    /// Those welded vertices (increasing), away from the corners.
+    pub seam: Vec<u32>,
     /// The kind of mouth.
     pub kind: MouthKind,
     /// Cut depth limit behind the line front, mm.
@@ -434,7 +436,7 @@ pub fn cut(
     let joining: Vec<u32> = flags.iter().map(|f| f.0).collect();
     let mut fill: Vec<u32> = flags.iter().filter(|f| f.1).map(|f| f.0).collect();
     let central_joining = flags.iter().filter(|f| f.2).count();
-    let seam_vertices = (0..topo.count as u32)
+    let seam: Vec<u32> = (0..topo.count as u32)
         .into_par_iter()
         .filter(|&v| {
             let x = topo.pos[v as usize].x;
@@ -457,7 +459,8 @@ pub fn cut(
             }
             up && dn
         })
-        .count();
+        .collect();
+    let seam_vertices = seam.len();
     // Triangles filling a gap reach across it, from one lip's wall of the valley to the other
     // (MediaPipe's span 90 % of it); those across a crease between two vertex rows stay near
     // the bottom: the lips meet in a seam there.
@@ -491,6 +494,7 @@ pub fn cut(
         joining,
         fill,
         seam_vertices,
+        seam,
         kind,
         depth_mm,
     }

@@ -116,3 +116,90 @@ pub fn encode(file: &str, pack: &HeadPack) -> Result<Vec<u8>, BakeError> {
         reason: e.to_string(),
     })
 }
+
+/// A vertex to split in two: the copy takes over the vertex's corners in `triangles`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Split {
+    /// Mesh vertex to copy.
+    pub vertex: u32,
+    /// Mesh triangle numbers whose corners at `vertex` move to the copy.
+    pub triangles: Vec<u32>,
+}
+
+/// The source mesh with vertices split (a closed seam opened along the mouth line): each copy
+/// is appended at the end of its part's vertex range, later parts shift. Returns the new mesh,
+/// its parts, the new index of every old vertex, and the new index of each copy (in `splits`
+/// order). Triangles keep their numbers. Cost: O(vertices + indices).
+pub fn split_vertices(
+    src: &SourceMesh,
+    parts: &[Part],
+    splits: &[Split],
+) -> (SourceMesh, Vec<Part>, Vec<u32>, Vec<u32>) {
+    let part_of = |v: u32| {
+        parts
+            .partition_point(|p| p.first_vertex <= v)
+            .saturating_sub(1)
+    };
+    let mut per_part: Vec<Vec<usize>> = vec![Vec::new(); parts.len()];
+    for (k, s) in splits.iter().enumerate() {
+        per_part[part_of(s.vertex)].push(k);
+    }
+    let n = src.positions.len();
+    let mut old_to_new = vec![0u32; n];
+    let mut copy_index = vec![0u32; splits.len()];
+    let mut positions = Vec::with_capacity(n + splits.len());
+    let mut normals = Vec::with_capacity(n + splits.len());
+    let mut uvs = src
+        .uvs
+        .as_ref()
+        .map(|_| Vec::with_capacity(n + splits.len()));
+    let mut new_parts = Vec::with_capacity(parts.len());
+    for (k, p) in parts.iter().enumerate() {
+        let first = positions.len() as u32;
+        for v in p.first_vertex..p.first_vertex + p.vertex_count {
+            old_to_new[v as usize] = positions.len() as u32;
+            positions.push(src.positions[v as usize]);
+            normals.push(src.normals[v as usize]);
+            if let (Some(u), Some(su)) = (uvs.as_mut(), src.uvs.as_ref()) {
+                u.push(su[v as usize]);
+            }
+        }
+        for &s in &per_part[k] {
+            let v = splits[s].vertex as usize;
+            copy_index[s] = positions.len() as u32;
+            positions.push(src.positions[v]);
+            normals.push(src.normals[v]);
+            if let (Some(u), Some(su)) = (uvs.as_mut(), src.uvs.as_ref()) {
+                u.push(su[v]);
+            }
+        }
+        let mut np = p.clone();
+        np.first_vertex = first;
+        np.vertex_count = positions.len() as u32 - first;
+        new_parts.push(np);
+    }
+    let mut indices: Vec<u32> = src
+        .indices
+        .iter()
+        .map(|&i| old_to_new[i as usize])
+        .collect();
+    for (s, split) in splits.iter().enumerate() {
+        let from = old_to_new[split.vertex as usize];
+        for &t in &split.triangles {
+            for i in indices.iter_mut().skip(3 * t as usize).take(3) {
+                if *i == from {
+                    *i = copy_index[s];
+                }
+            }
+        }
+    }
+    let out = SourceMesh {
+        positions,
+        normals,
+        uvs,
+        indices,
+        parts: new_parts.clone(),
+        ..src.clone()
+    };
+    (out, new_parts, old_to_new, copy_index)
+}

@@ -87,6 +87,8 @@ pub struct MouthReport {
     pub dropped_triangles: usize,
     /// Vertices on the line shared by both lips (closed seam).
     pub seam_vertices: usize,
+    /// Mesh vertices split in two along a closed seam (the copies belong to the lower lip).
+    pub split_vertices: usize,
 }
 
 /// Spheroid semi-axes (head frame mm, `[inner, outer]`).

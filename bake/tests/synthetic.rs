@@ -119,13 +119,51 @@ fn closed_crease_mouth_in_quads() {
     let text = obj_text(&head_parts(Mouth::Crease, true), 1.0);
     let out = bake_obj(&text, &BakeOptions::default());
     check_head(&out, "seam");
-    assert!(out.report.mouth.seam_vertices > 0);
+    let m = &out.report.mouth;
+    assert!(m.seam_vertices > 20, "{m:?}");
     assert!(
         out.report
             .warnings
             .iter()
             .any(|w| w.contains("closed seam"))
     );
+    // The seam is opened: its vertices were split, the lip pair is a vertex and its copy (same
+    // place at rest, one on each lip), and no triangle in the middle of the mouth has a corner
+    // on each lip any more.
+    assert!(m.split_vertices >= m.seam_vertices, "{m:?}");
+    assert_eq!(out.report.counts.vertices, out.pack.mesh.positions.len());
+    let [u, l] = out.pack.rig.lip_pair;
+    let pos = &out.pack.mesh.positions;
+    assert_eq!(pos[u as usize], pos[l as usize]);
+    let f = factors(&out.pack);
+    assert!(
+        f[u as usize].0 > 0.9 && f[u as usize].2 < 0.05,
+        "{:?}",
+        f[u as usize]
+    );
+    assert!(
+        f[l as usize].1 > 0.9 && f[l as usize].2 > 0.95,
+        "{:?}",
+        f[l as usize]
+    );
+    let head = head_positions(&out.pack);
+    let half = out.pack.rig.mouth_width_mm / 2.0;
+    let mut ties = 0;
+    for t in out.pack.mesh.indices.chunks_exact(3) {
+        let c = t
+            .iter()
+            .map(|&i| head[i as usize])
+            .fold(Vec3::ZERO, |a, b| a + b)
+            / 3.0;
+        let up = t.iter().any(|&i| f[i as usize].0 > 0.5);
+        let dn = t.iter().any(|&i| f[i as usize].1 > 0.5);
+        if up && dn && c.x.abs() < 0.6 * half {
+            ties += 1;
+        }
+    }
+    assert_eq!(ties, 0);
+    // The opened pack still reads back.
+    visema_formats::pack::read(&out.bytes).unwrap();
 }
 
 #[test]
