@@ -334,3 +334,72 @@ fn bad_landmarks_fail_cleanly() {
         String::from_utf8_lossy(&st.stderr)
     );
 }
+
+#[test]
+fn external_buffers_nan_in_glb_and_unwritable_outputs() {
+    let d = dir("ext");
+    // A .gltf whose buffer is a separate .bin next to it: the MediaPipe face in metres.
+    let (v, f) = mediapipe();
+    let metres: Vec<[f32; 3]> = v
+        .iter()
+        .map(|p| [p[0] * 0.01, p[1] * 0.01, p[2] * 0.01])
+        .collect();
+    let glb_bytes = glb(&[("Face", metres.clone(), f.clone())], [0.0; 3], 1.0);
+    // Split the .glb into its JSON and BIN chunks.
+    let jlen = u32::from_le_bytes(glb_bytes[12..16].try_into().unwrap()) as usize;
+    let json = std::str::from_utf8(&glb_bytes[20..20 + jlen])
+        .unwrap()
+        .trim_end()
+        .to_string();
+    let bin = &glb_bytes[20 + jlen + 8..];
+    let json = json.replace(
+        r#""buffers":[{"byteLength":"#,
+        r#""buffers":[{"uri":"face.bin","byteLength":"#,
+    );
+    std::fs::write(d.join("face.bin"), bin).unwrap();
+    let gltf = write(&d, "face.gltf", json.as_bytes());
+    let out = Command::new(BIN)
+        .arg(&gltf)
+        .args(["-q", "-o"])
+        .arg(d.join("face.vpk"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // Without the .bin it names the .gltf.
+    std::fs::remove_file(d.join("face.bin")).unwrap();
+    std::fs::remove_file(d.join("face.vpk")).unwrap();
+    let line = fails(&d, &gltf, &[], "face.gltf");
+    assert!(line.contains("buffer"), "{line}");
+    // A NaN inside a binary glTF.
+    let mut bad = metres.clone();
+    bad[100][1] = f32::NAN;
+    let p = write(
+        &d,
+        "nan.glb",
+        &glb(&[("Face", bad, f.clone())], [0.0; 3], 1.0),
+    );
+    let line = fails(&d, &p, &[], "nan.glb");
+    assert!(line.contains("NaN"), "{line}");
+    // Outputs into a directory that does not exist: the pack is not written either.
+    let out = Command::new(BIN)
+        .args([MEDIAPIPE, "-q", "-o"])
+        .arg(d.join("face.vpk"))
+        .arg("--report")
+        .arg(d.join("no/such/dir/r.json"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("r.json"), "{err}");
+    assert!(!d.join("face.vpk").exists());
+    assert!(
+        files_in(&d).iter().all(|f| !f.contains(".tmp-")),
+        "{:?}",
+        files_in(&d)
+    );
+}
