@@ -364,8 +364,30 @@ fn load_gltf(
     base_dir: Option<&Path>,
     b: &mut Builder,
 ) -> Result<(), BakeError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| gltf_err(file, e.to_string()))?;
-    let gltf::Gltf { document, blob } = gltf;
+    // Parse without validation first: gltf-json's validation indexes the accessors of each
+    // primitive's POSITION without a bounds check, so a bad index must be caught before it.
+    let raw = gltf::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| gltf_err(file, e.to_string()))?;
+    let gltf::Gltf { document, blob } = raw;
+    let root = document.into_json();
+    for (mi, mesh) in root.meshes.iter().enumerate() {
+        for prim in &mesh.primitives {
+            let refs = prim
+                .attributes
+                .values()
+                .map(|a| a.value())
+                .chain(prim.indices.map(|a| a.value()));
+            for a in refs {
+                if a >= root.accessors.len() {
+                    return Err(gltf_err(
+                        file,
+                        format!("mesh {mi} refers to accessor {a}, which does not exist"),
+                    ));
+                }
+            }
+        }
+    }
+    let document = gltf::Document::from_json(root).map_err(|e| gltf_err(file, e.to_string()))?;
     let buffers = gltf::import_buffers(&document, base_dir, blob)
         .map_err(|e| gltf_err(file, format!("buffers: {e}")))?;
     let roots: Vec<gltf::Node> = match document
@@ -443,6 +465,37 @@ fn check_accessor(
     buffers: &[gltf::buffer::Data],
     what: &str,
 ) -> Result<(), BakeError> {
+    use gltf::accessor::{DataType, Dimensions};
+    let dims_ok = match what {
+        "POSITION" | "NORMAL" => {
+            acc.dimensions() == Dimensions::Vec3 && acc.data_type() == DataType::F32
+        }
+        "TEXCOORD_0" => {
+            acc.dimensions() == Dimensions::Vec2
+                && matches!(
+                    acc.data_type(),
+                    DataType::F32 | DataType::U8 | DataType::U16
+                )
+        }
+        _ => {
+            acc.dimensions() == Dimensions::Scalar
+                && matches!(
+                    acc.data_type(),
+                    DataType::U8 | DataType::U16 | DataType::U32
+                )
+        }
+    };
+    if !dims_ok {
+        return Err(gltf_err(
+            file,
+            format!(
+                "accessor {} ({what}) has the wrong type {:?} {:?}",
+                acc.index(),
+                acc.dimensions(),
+                acc.data_type()
+            ),
+        ));
+    }
     if acc.sparse().is_some() {
         return Err(gltf_err(
             file,
