@@ -42,14 +42,14 @@ fn mutated_glb_never_panics() {
         let mut b = good.clone();
         for _ in 0..1 + rng.next() % 4 {
             // Mostly the JSON chunk (structure), sometimes the binary data.
-            let k = if rng.next() % 3 == 0 {
+            let k = if rng.next().is_multiple_of(3) {
                 (rng.next() as usize) % b.len()
             } else {
                 20 + (rng.next() as usize) % 1200.min(b.len() - 20)
             };
             b[k] = (rng.next() & 0xff) as u8;
         }
-        if rng.next() % 5 == 0 {
+        if rng.next().is_multiple_of(5) {
             let cut = (rng.next() as usize) % b.len();
             b.truncate(cut);
         }
