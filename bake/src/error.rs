@@ -9,58 +9,116 @@ pub enum BakeError {
     /// The file could not be opened or read.
     #[error("{file}: cannot read: {source}")]
     Read {
+        /// The file the error is about (mesh, landmarks or output).
         file: String,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
     /// The mesh file's extension is not `.glb`, `.gltf` or `.obj`.
     #[error("{file}: unsupported mesh extension {ext:?} (expected .glb, .gltf or .obj)")]
-    UnsupportedExtension { file: String, ext: String },
+    UnsupportedExtension {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// The extension found.
+        ext: String,
+    },
     /// The glTF (JSON, binary container, buffers or accessors) is malformed.
     #[error("{file}: corrupt glTF: {reason}")]
-    CorruptGltf { file: String, reason: String },
+    CorruptGltf {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// What is wrong, in words.
+        reason: String,
+    },
     /// The OBJ text is malformed (with the line where tobj or the bake stopped, when known).
     #[error("{file}: corrupt OBJ: {reason}")]
-    CorruptObj { file: String, reason: String },
+    CorruptObj {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// What is wrong, in words.
+        reason: String,
+    },
     /// The file holds no triangle at all.
     #[error("{file}: no triangles in the mesh")]
-    NoTriangles { file: String },
+    NoTriangles {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+    },
     /// A vertex coordinate is NaN or infinite.
     #[error("{file}: vertex {vertex} of part {part:?} has a NaN or infinite coordinate")]
     NonFinite {
+        /// The file the error is about (mesh, landmarks or output).
         file: String,
+        /// The part (or OBJ line) holding the vertex.
         part: String,
+        /// The vertex number within that part.
         vertex: usize,
     },
     /// The head is flat, a point, or has no usable face.
     #[error("{file}: degenerate head: {reason}")]
-    Degenerate { file: String, reason: String },
+    Degenerate {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// What is wrong, in words.
+        reason: String,
+    },
     /// Counts beyond what a head pack can hold or what makes sense for a head.
     #[error("{file}: absurd size: {reason}")]
-    TooLarge { file: String, reason: String },
+    TooLarge {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// What is wrong, in words.
+        reason: String,
+    },
     /// The landmarks file is unreadable or malformed.
     #[error("{file}: bad landmarks file: {reason}")]
-    LandmarksFile { file: String, reason: String },
+    LandmarksFile {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// What is wrong, in words.
+        reason: String,
+    },
     /// One landmark is missing, off the mesh, in an impossible place, or could not be detected.
     #[error("{file}: landmark {name}: {reason}")]
     Landmark {
+        /// The file the error is about (mesh, landmarks or output).
         file: String,
+        /// The landmark (`p1`, `p2`, `p3`, `p4`, `tmj`).
         name: &'static str,
+        /// What is wrong, in words.
         reason: String,
     },
     /// The mouth (the line where the lips meet) could not be found.
     #[error("{file}: no mouth found: {reason}")]
-    NoMouth { file: String, reason: String },
+    NoMouth {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// What is wrong, in words.
+        reason: String,
+    },
     /// A command-line or API option does not make sense for this mesh.
     #[error("{file}: {reason}")]
-    Option { file: String, reason: String },
+    Option {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// What is wrong, in words.
+        reason: String,
+    },
     /// The pack could not be encoded.
     #[error("{file}: cannot encode the head pack: {reason}")]
-    Pack { file: String, reason: String },
+    Pack {
+        /// The file the error is about (mesh, landmarks or output).
+        file: String,
+        /// What is wrong, in words.
+        reason: String,
+    },
     /// An output could not be written.
     #[error("{file}: cannot write: {source}")]
     Write {
+        /// The file the error is about (mesh, landmarks or output).
         file: String,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },

@@ -65,11 +65,17 @@ impl Unit {
 /// A signed mesh axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Axis {
+    /// `+x`
     PosX,
+    /// `-x`
     NegX,
+    /// `+y`
     PosY,
+    /// `-y`
     NegY,
+    /// `+z`
     PosZ,
+    /// `-z`
     NegZ,
 }
 

@@ -19,11 +19,23 @@
 //! ```
 //! * [`load_mesh_file`] / [`load_mesh_bytes`]: a [`SourceMesh`] (mesh frame, mesh unit).
 //! * [`bake`] / [`bake_with_progress`]: a [`SourceMesh`] and [`BakeOptions`] to a [`BakeOutput`]
-//!   (the [`HeadPack`](visema_formats::pack::HeadPack) value, its bytes, and the [`Report`]).
+//!   (the [`HeadPack`] value, its bytes, and the [`Report`]).
 //! * [`preview::render`]: the check image (PNG bytes) of a pack.
 //!
 //! Every failure is a [`BakeError`] whose message is one line naming the file. The output is
 //! byte-identical across runs and thread counts (`RAYON_NUM_THREADS`).
+//!
+//! ## What the bake changes in the mesh
+//! Nothing, except along a **closed seam** (lips sharing vertices on the mouth line): those
+//! vertices are split, the copies taking the lower lip's triangles, so the lips can part. Gap
+//! fill triangles (lips joined across a gap, as in the MediaPipe face) are kept unless
+//! [`BakeOptions::drop_joining`]; either way the rig moves the two lips independently. The
+//! report lists the joining triangles and the split vertices.
+//!
+//! ## Stage times
+//! [`Report::stages`] holds the wall time of each stage in ms (`load`, `frame`, `bvh`,
+//! `landmarks`, `mouthline`, `topology`, `regions`, `jaw`, `pack`, and `preview` when the CLI
+//! renders one). About 1.7 s in all for 1.2 million triangles on 2 cores (release build).
 //!
 //! Cost: O(n log n) in the vertex and triangle count (BVH build, weld sort, Dijkstra over the
 //! mouth's neighbourhood), plus a fixed number of ray casts (about 2e5).

@@ -16,10 +16,15 @@ pub const FACTOR_EPSILON: f32 = 1e-4;
 /// Per-vertex rig values, one entry per mesh vertex.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct VertexRig {
+    /// Upper-region factor, [0, 1].
     pub upper: Vec<f32>,
+    /// Lower-region factor, [0, 1].
     pub lower: Vec<f32>,
+    /// Corner blend, [0, 1].
     pub corner: Vec<f32>,
+    /// Side, [-1, 1].
     pub side: Vec<f32>,
+    /// Jaw weight, [0, 1].
     pub jaw: Vec<f32>,
 }
 

@@ -54,10 +54,15 @@ pub struct LandmarkReport {
 /// The five landmarks.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Landmarks {
+    /// Middle of the upper lip.
     pub p1: LandmarkReport,
+    /// Right mouth corner.
     pub p2: LandmarkReport,
+    /// Middle of the lower lip.
     pub p3: LandmarkReport,
+    /// Chin.
     pub p4: LandmarkReport,
+    /// TMJ centre.
     pub tmj: LandmarkReport,
 }
 
@@ -94,10 +99,15 @@ pub struct MouthReport {
 /// Spheroid semi-axes (head frame mm, `[inner, outer]`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RegionReport {
+    /// Lateral semi-axes.
     pub lateral_mm: [f32; 2],
+    /// Forward semi-axes in front of the mouth centre.
     pub forward_front_mm: [f32; 2],
+    /// Forward semi-axes behind the mouth centre.
     pub forward_back_mm: [f32; 2],
+    /// Vertical semi-axes of the upper region.
     pub upper_vertical_mm: [f32; 2],
+    /// Vertical semi-axes of the lower region.
     pub lower_vertical_mm: [f32; 2],
     /// Curvature of the forward coordinate, 1/mm.
     pub kappa_per_mm: f32,
@@ -106,12 +116,15 @@ pub struct RegionReport {
 /// A part and its role.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct PartReport {
+    /// Part name.
     pub name: String,
     /// `skin`, `upper-teeth`, ...
     pub role: String,
     /// `name`, `position` (teeth side from their place), `override` or `default`.
     pub role_source: String,
+    /// Vertex count.
     pub vertices: u32,
+    /// Triangle count.
     pub triangles: u32,
 }
 
@@ -136,13 +149,19 @@ pub struct Report {
     pub forward: String,
     /// Head height along the up axis, mm.
     pub head_height_mm: f32,
+    /// Counts.
     pub counts: Counts,
+    /// Parts and roles.
     pub parts: Vec<PartReport>,
+    /// Landmarks.
     pub landmarks: Landmarks,
+    /// Mouth line and cut.
     pub mouth: MouthReport,
+    /// Spheroid sizes.
     pub regions: RegionReport,
     /// Per-stage wall time, in order.
     pub stages: Vec<StageTime>,
+    /// Non-fatal problems.
     pub warnings: Vec<String>,
 }
 
