@@ -95,28 +95,8 @@ impl TempDir {
     /// Puts the finished directory at `dest`.
     pub fn commit(self, is_ours: impl Fn(&str) -> bool) -> io::Result<()> {
         let dest = self.tmp.dest.clone();
-        match fs::metadata(&dest) {
-            Err(e) if e.kind() == io::ErrorKind::NotFound => return self.tmp.commit(),
-            Err(e) => return Err(e),
-            Ok(m) if !m.is_dir() => {
-                return Err(io::Error::new(
-                    io::ErrorKind::AlreadyExists,
-                    "exists and is not a directory",
-                ));
-            }
-            Ok(_) => {}
-        }
-        for entry in fs::read_dir(&dest)? {
-            let entry = entry?;
-            let name = entry.file_name().to_string_lossy().into_owned();
-            if !is_ours(&name) || !entry.file_type()?.is_file() {
-                return Err(io::Error::new(
-                    io::ErrorKind::AlreadyExists,
-                    format!(
-                        "directory already holds '{name}', which this command did not write; choose an empty or new directory"
-                    ),
-                ));
-            }
+        if !replaceable(&dest, &is_ours)? {
+            return self.tmp.commit();
         }
         let old = temp_sibling(&dest.with_file_name(format!(
             "{}.old",
@@ -132,6 +112,36 @@ impl TempDir {
         let _ = fs::remove_dir_all(&old);
         Ok(())
     }
+}
+
+/// Whether `dest` may be replaced by a directory this program writes: `Ok(false)` when it does
+/// not exist, `Ok(true)` when it is a directory holding only files `is_ours` accepts, an error
+/// otherwise (so a command can refuse before doing any work).
+pub fn replaceable(dest: &Path, is_ours: &dyn Fn(&str) -> bool) -> io::Result<bool> {
+    match fs::metadata(dest) {
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(false),
+        Err(e) => return Err(e),
+        Ok(m) if !m.is_dir() => {
+            return Err(io::Error::new(
+                io::ErrorKind::AlreadyExists,
+                "exists and is not a directory",
+            ));
+        }
+        Ok(_) => {}
+    }
+    for entry in fs::read_dir(dest)? {
+        let entry = entry?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !is_ours(&name) || !entry.file_type()?.is_file() {
+            return Err(io::Error::new(
+                io::ErrorKind::AlreadyExists,
+                format!(
+                    "directory already holds '{name}', which this command did not write; choose an empty or new directory"
+                ),
+            ));
+        }
+    }
+    Ok(true)
 }
 
 #[cfg(test)]

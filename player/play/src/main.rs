@@ -222,7 +222,14 @@ fn run(cli: Cli) -> Result<()> {
     match command {
         Command::Demo { out, fps, size } => {
             let fps = timeline::check_fps(fps)?;
-            cmd::demo::run(&out, fps, size, quiet)
+            let written = cmd::demo::run(&out, fps, size, quiet)?;
+            if !quiet {
+                eprintln!("demo: wrote");
+                for p in written {
+                    eprintln!("  {}", p.display());
+                }
+            }
+            Ok(())
         }
         Command::Visemes {
             phones,
@@ -354,9 +361,22 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             // --help and --version are not errors.
-            let code = if e.use_stderr() { 2 } else { 0 };
-            let _ = e.print();
-            return ExitCode::from(code);
+            if !e.use_stderr() {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            // One line, like every other error: clap's first paragraph, joined.
+            let text = e.render().to_string();
+            let first = text.split("\n\n").next().unwrap_or("");
+            let line: Vec<&str> = first
+                .lines()
+                .map(str::trim)
+                .filter(|l| !l.is_empty())
+                .collect();
+            let line = line.join(" ");
+            let line = line.strip_prefix("error: ").unwrap_or(&line);
+            eprintln!("visema-play: error: {line} (see visema-play --help)");
+            return ExitCode::from(2);
         }
     };
     match run(cli) {

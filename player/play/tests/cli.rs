@@ -1,14 +1,525 @@
-//! The binary driven end to end on a code-built head and a short utterance.
+//! The binary driven end to end on a code-built head and a short utterance: exact headers, one
+//! row per frame or interval, determinism, outputs that decode, and one-line errors that leave
+//! no partial output.
 
 mod common;
+
+use std::path::Path;
+
 use common::*;
 
+const TRACE_HEADER: &str = "time_s,phone,viseme,jaw_deg,jaw_ty_mm,jaw_tz_mm,p1_x_mm,p1_y_mm,p1_z_mm,p2_x_mm,p2_y_mm,p2_z_mm,p3_x_mm,p3_y_mm,p3_z_mm,p4_x_mm,p4_y_mm,p4_z_mm,aperture_mm,width_mm,protrusion_mm";
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Every entry of a directory, for "nothing was left behind" checks.
+fn entries(d: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
 #[test]
-fn smoke() {
-    let d = scratch("smoke");
+fn visemes_lists_every_interval_contiguously() {
+    let d = scratch("visemes");
+    let tg = textgrid(&d);
+    let o = run(&d, &["visemes", s(&tg)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    let mut lines = text.lines();
+    assert_eq!(
+        lines.next(),
+        Some("start_s\tend_s\tphone\tviseme\ttarget_s")
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split('\t').collect()).collect();
+    // 6 phones and the two pauses around them.
+    assert_eq!(rows.len(), 8, "{text}");
+    let mut prev_end = 0.0;
+    for r in &rows {
+        assert_eq!(r.len(), 5);
+        let (a, b): (f64, f64) = (r[0].parse().unwrap(), r[1].parse().unwrap());
+        assert!((a - prev_end).abs() < 1e-9 && b > a, "{r:?}");
+        prev_end = b;
+        if r[2] == "_" {
+            assert_eq!(r[3], "rest");
+        }
+        if let Ok(t) = r[4].parse::<f64>() {
+            assert!(
+                t >= a - 1e-9 && t <= b + 1e-9,
+                "target outside its interval: {r:?}"
+            );
+        }
+    }
+    assert!((prev_end - 1.0).abs() < 1e-9);
+    // Bilabials get a p viseme, /a/ the a viseme.
+    assert!(
+        rows[1][2] == "p" && rows[1][3].starts_with('p') && rows[2][3] == "a",
+        "{rows:?}"
+    );
+    // English through ARPAbet and the en-US table.
+    let lab = d.join("hello.lab");
+    std::fs::write(&lab, "0 1000000 sil\n1000000 2000000 HH\n2000000 3500000 AH0\n3500000 4500000 L\n4500000 6500000 OW1\n6500000 8000000 sil\n").unwrap();
+    let o = run(&d, &["visemes", s(&lab), "--lang", "en-US"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).lines().count() >= 6, "{}", stdout(&o));
+}
+
+#[test]
+fn trace_has_the_exact_header_and_one_row_per_frame() {
+    let d = scratch("trace");
     let pack = sphere_pack(&d);
     let tg = textgrid(&d);
-    let o = run(&d, &["trace", pack.to_str().unwrap(), tg.to_str().unwrap()]);
-    println!("{}\n{}", stdout(&o), stderr(&o));
+    for (fps, frames) in [("25", 25), ("30", 30), ("60", 60)] {
+        let o = run(&d, &["trace", s(&pack), s(&tg), "--fps", fps]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let text = stdout(&o);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], TRACE_HEADER);
+        assert_eq!(lines.len() - 1, frames, "fps {fps}");
+        let cols = TRACE_HEADER.split(',').count();
+        assert!(lines[1..].iter().all(|l| l.split(',').count() == cols));
+        // Frame k is at k / fps.
+        let fps: f64 = fps.parse().unwrap();
+        for (k, l) in lines[1..].iter().enumerate() {
+            let t: f64 = l.split(',').next().unwrap().parse().unwrap();
+            assert!((t - k as f64 / fps).abs() < 1e-6);
+        }
+    }
+    // The jaw opens for /a/ and the lips close for /p/, on the deformed mesh.
+    let o = run(&d, &["trace", s(&pack), s(&tg), "--fps", "100"]);
+    let text = stdout(&o);
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    let col = |name: &str| TRACE_HEADER.split(',').position(|c| c == name).unwrap();
+    let at = |t: usize, c: &str| rows[t][col(c)].parse::<f64>().unwrap();
+    assert!(at(25, "jaw_deg") > 3.0 && at(25, "aperture_mm") > at(12, "aperture_mm") + 3.0);
+    // Written to a file atomically with -o, same bytes as stdout.
+    let out = d.join("t.csv");
+    let o2 = run(
+        &d,
+        &["trace", s(&pack), s(&tg), "--fps", "100", "-o", s(&out)],
+    );
+    assert!(o2.status.success());
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
+}
+
+#[test]
+fn trace_follows_the_audio_clock_and_warns_on_a_length_mismatch() {
+    let d = scratch("trace-audio");
+    let pack = sphere_pack(&d);
+    let tg = textgrid(&d);
+    let wav = d.join("a.wav");
+    // 1.5 s of silence at 16 kHz: half a second longer than the transcription.
+    std::fs::write(&wav, visema_play::wav::pcm16_mono(16000, &vec![0; 24000])).unwrap();
+    let o = run(&d, &["trace", s(&pack), s(&tg), "--audio", s(&wav)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(
+        stdout(&o).lines().count() - 1,
+        38,
+        "ceil(1.5 s x 25 fps) frames"
+    );
+    assert!(
+        stderr(&o).contains("warning") && stderr(&o).contains("a.wav"),
+        "{}",
+        stderr(&o)
+    );
+    // A matching length gives no warning.
+    std::fs::write(&wav, visema_play::wav::pcm16_mono(16000, &vec![0; 16010])).unwrap();
+    let o = run(&d, &["trace", s(&pack), s(&tg), "--audio", s(&wav)]);
+    assert!(
+        o.status.success() && !stderr(&o).contains("warning"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn renders_are_deterministic_and_decode() {
+    let d = scratch("render");
+    let pack = sphere_pack(&d);
+    let tg = textgrid(&d);
+    let a = d.join("a");
+    let b = d.join("b");
+    for dir in [&a, &b] {
+        let o = run(
+            &d,
+            &[
+                "render",
+                s(&pack),
+                s(&tg),
+                "--size",
+                "64x48",
+                "--fps",
+                "10",
+                "-o",
+                s(dir),
+            ],
+        );
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let names = entries(&a);
+    assert_eq!(names.len(), 10);
+    assert_eq!(names[0], "frame_00000.png");
+    for n in &names {
+        assert_eq!(
+            std::fs::read(a.join(n)).unwrap(),
+            std::fs::read(b.join(n)).unwrap(),
+            "{n} differs between runs"
+        );
+    }
+    // Frames differ over time (the face moves) and decode at the asked size.
+    assert_ne!(
+        std::fs::read(a.join("frame_00000.png")).unwrap(),
+        std::fs::read(a.join("frame_00003.png")).unwrap()
+    );
+    let dec = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(a.join("frame_00003.png")).unwrap(),
+    ));
+    let r = dec.read_info().unwrap();
+    assert_eq!((r.info().width, r.info().height), (64, 48));
+    // Rendering again into the same directory replaces our frames.
+    let o = run(
+        &d,
+        &[
+            "render",
+            s(&pack),
+            s(&tg),
+            "--size",
+            "64x48",
+            "--fps",
+            "5",
+            "-o",
+            s(&a),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(entries(&a).len(), 5);
+    // A GIF with one frame per tick of the clock.
+    let gif = d.join("a.gif");
+    let o = run(
+        &d,
+        &[
+            "render",
+            s(&pack),
+            s(&tg),
+            "--size",
+            "64x48",
+            "--fps",
+            "20",
+            "-o",
+            s(&gif),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut opts = gif::DecodeOptions::new();
+    opts.set_color_output(gif::ColorOutput::RGBA);
+    let mut dec = opts.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
+    let mut n = 0;
+    let mut cs = 0u32;
+    while let Some(f) = dec.read_next_frame().unwrap() {
+        n += 1;
+        cs += f.delay as u32;
+    }
+    assert_eq!((n, cs), (20, 100), "20 frames lasting 1 s");
+}
+
+#[test]
+fn mp4_has_video_and_audio_when_ffmpeg_is_installed() {
+    if !std::process::Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false)
+    {
+        eprintln!("skipped: ffmpeg is not installed (apt-get install ffmpeg)");
+        return;
+    }
+    let d = scratch("mp4");
+    let pack = sphere_pack(&d);
+    let tg = textgrid(&d);
+    let wav = d.join("a.wav");
+    let tone: Vec<i16> = (0..16000)
+        .map(|i| ((i as f32 * 0.05).sin() * 8000.0) as i16)
+        .collect();
+    std::fs::write(&wav, visema_play::wav::pcm16_mono(16000, &tone)).unwrap();
+    let mp4 = d.join("a.mp4");
+    let o = run(
+        &d,
+        &[
+            "render",
+            s(&pack),
+            s(&tg),
+            "--audio",
+            s(&wav),
+            "--size",
+            "63x47",
+            "-o",
+            s(&mp4),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let probe = std::process::Command::new("ffprobe")
+        .args([
+            "-v",
+            "error",
+            "-show_entries",
+            "stream=codec_name,nb_frames",
+            "-of",
+            "csv=p=0",
+        ])
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    let info = String::from_utf8_lossy(&probe.stdout);
+    assert!(info.contains("h264,25") && info.contains("aac"), "{info}");
+    assert_eq!(
+        entries(&d).iter().filter(|n| n.starts_with('.')).count(),
+        0,
+        "no temporary left"
+    );
+}
+
+#[test]
+fn pose_writes_the_mesh_in_its_own_frame() {
+    let d = scratch("pose");
+    let pack_path = sphere_pack(&d);
+    let pack = visema_formats::pack::read(&std::fs::read(&pack_path).unwrap()).unwrap();
+    let read_v = |p: &Path| -> Vec<[f64; 3]> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .filter(|l| l.starts_with("v "))
+            .map(|l| {
+                let v: Vec<f64> = l[2..].split(' ').map(|x| x.parse().unwrap()).collect();
+                [v[0], v[1], v[2]]
+            })
+            .collect()
+    };
+    let rest = d.join("rest.obj");
+    assert!(
+        run(&d, &["pose", s(&pack_path), "-o", s(&rest)])
+            .status
+            .success()
+    );
+    let v = read_v(&rest);
+    assert_eq!(v.len(), pack.mesh.positions.len());
+    for (a, b) in v.iter().zip(&pack.mesh.positions) {
+        for k in 0..3 {
+            assert!((a[k] - b[k] as f64).abs() < 1e-6);
+        }
+    }
+    let open = d.join("open.obj");
+    let o = run(
+        &d,
+        &[
+            "pose",
+            s(&pack_path),
+            "--jaw-deg",
+            "12",
+            "--lower",
+            "0,-1.5,0",
+            "-o",
+            s(&open),
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let w = read_v(&open);
+    let moved = v
+        .iter()
+        .zip(&w)
+        .filter(|(a, b)| (0..3).any(|k| (a[k] - b[k]).abs() > 1e-4))
+        .count();
+    assert!(moved > 100, "{moved}");
+    let vis = d.join("u.glb");
+    let o = run(&d, &["pose", s(&pack_path), "--viseme", "u", "-o", s(&vis)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(&std::fs::read(&vis).unwrap()[..4], b"glTF");
+    // Mixed or unknown requests are one-line errors.
+    let o = run(
+        &d,
+        &[
+            "pose",
+            s(&pack_path),
+            "--viseme",
+            "a",
+            "--jaw-deg",
+            "3",
+            "-o",
+            s(&open),
+        ],
+    );
+    assert!(
+        !o.status.success() && stderr(&o).lines().count() == 1,
+        "{}",
+        stderr(&o)
+    );
+    let o = run(
+        &d,
+        &["pose", s(&pack_path), "--viseme", "nope", "-o", s(&open)],
+    );
+    assert!(!o.status.success() && stderr(&o).contains("nope"));
+    let o = run(
+        &d,
+        &["pose", s(&pack_path), "--upper", "1,2", "-o", s(&open)],
+    );
+    assert!(!o.status.success() && stderr(&o).contains("X,Y,Z"));
+}
+
+#[test]
+fn inspect_summarises_and_a_corrupt_pack_is_a_one_line_error() {
+    let d = scratch("inspect");
+    let pack = sphere_pack(&d);
+    let o = run(&d, &["inspect", s(&pack)]);
     assert!(o.status.success());
+    let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let n = visema_play::testmesh::sphere_head(32).mesh.positions.len();
+    assert_eq!(j["mesh"]["vertices"].as_u64(), Some(n as u64));
+    assert_eq!(j["mesh"]["submeshes"][1]["role"], "lower-teeth");
+    assert_eq!(
+        run(&d, &["inspect", s(&pack)]).stdout,
+        o.stdout,
+        "deterministic"
+    );
+    let mut bytes = std::fs::read(&pack).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x40;
+    let bad = d.join("bad.vpk");
+    std::fs::write(&bad, &bytes).unwrap();
+    let o = run(&d, &["inspect", s(&bad)]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.lines().count() == 1 && e.contains("bad.vpk"), "{e}");
+    std::fs::write(&bad, &bytes[..40]).unwrap();
+    let o = run(&d, &["inspect", s(&bad)]);
+    assert!(!o.status.success() && stderr(&o).contains("bad.vpk"));
+}
+
+#[test]
+fn bad_inputs_are_one_line_errors_and_leave_no_output() {
+    let d = scratch("bad");
+    let pack = sphere_pack(&d);
+    let tg = textgrid(&d);
+    let out = d.join("frames");
+    let before = entries(&d);
+    let check = |args: &[&str], needle: &str| {
+        let o = run(&d, args);
+        let e = stderr(&o);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert_eq!(e.trim_end().lines().count(), 1, "{args:?}: {e}");
+        assert!(e.contains(needle), "{args:?}: {e}");
+    };
+    check(
+        &["render", "missing.vpk", s(&tg), "-o", s(&out)],
+        "missing.vpk",
+    );
+    check(
+        &["render", s(&pack), "missing.TextGrid", "-o", s(&out)],
+        "missing.TextGrid",
+    );
+    let broken = d.join("broken.TextGrid");
+    std::fs::write(
+        &broken,
+        "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\nxmin = 0\nxmax = oops\n",
+    )
+    .unwrap();
+    check(&["trace", s(&pack), s(&broken)], "broken.TextGrid:");
+    check(
+        &["render", s(&pack), s(&tg), "--fps", "0", "-o", s(&out)],
+        "--fps",
+    );
+    check(&["render", s(&pack), s(&tg), "-o", "x.avi"], ".avi");
+    check(
+        &["render", s(&pack), s(&tg), "--size", "10", "-o", s(&out)],
+        "WIDTHxHEIGHT",
+    );
+    check(&["plot", s(&pack), s(&tg), "-o", "p.jpg"], ".png or .svg");
+    check(&["export", s(&pack), s(&tg), "-o", "e.gltf"], ".glb");
+    let junk = d.join("junk.wav");
+    std::fs::write(&junk, b"RIFF\x10\0\0\0WAVEdata").unwrap();
+    check(
+        &[
+            "render",
+            s(&pack),
+            s(&tg),
+            "--audio",
+            s(&junk),
+            "-o",
+            s(&out),
+        ],
+        "junk.wav",
+    );
+    let odd = d.join("odd.TextGrid");
+    std::fs::write(
+        &odd,
+        std::fs::read_to_string(&tg)
+            .unwrap()
+            .replace("\"ʃ\"", "\"Q9\""),
+    )
+    .unwrap();
+    check(&["visemes", s(&odd), "--strict"], "Q9");
+    // Lenient: a warning, and the unknown label is a pause.
+    let o = run(&d, &["visemes", s(&odd)]);
+    assert!(o.status.success() && stderr(&o).contains("Q9"));
+    check(&["visemes", s(&tg), "--lang", "xx-YY"], "xx-YY");
+    check(&["visemes", s(&tg), "--alphabet", "klingon"], "klingon");
+    // Nothing was written, not even temporaries (junk.wav, odd and broken are ours).
+    let mut after = entries(&d);
+    after.retain(|n| !["junk.wav", "odd.TextGrid", "broken.TextGrid"].contains(&n.as_str()));
+    assert_eq!(after, before);
+    // A directory holding someone else's files is not replaced.
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), b"mine").unwrap();
+    check(
+        &["render", s(&pack), s(&tg), "--size", "32x32", "-o", s(&out)],
+        "notes.txt",
+    );
+    assert_eq!(entries(&out), vec!["notes.txt".to_string()]);
+}
+
+#[test]
+fn plot_and_export_write_files_that_decode() {
+    let d = scratch("plot");
+    let pack = sphere_pack(&d);
+    let tg = textgrid(&d);
+    let png_out = d.join("p.png");
+    let o = run(&d, &["plot", s(&pack), s(&tg), "-o", s(&png_out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dec = png::Decoder::new(std::io::BufReader::new(
+        std::fs::File::open(&png_out).unwrap(),
+    ));
+    assert_eq!(dec.read_info().unwrap().info().width, 1600);
+    let svg = d.join("p.svg");
+    assert!(
+        run(&d, &["plot", s(&pack), s(&tg), "-o", s(&svg)])
+            .status
+            .success()
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<?xml") && text.contains(">ʃ</text>") && text.contains("P4 chin"));
+    let glb = d.join("e.glb");
+    let o = run(&d, &["export", s(&pack), s(&tg), "-o", s(&glb)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (doc, _, _) = gltf::import(&glb).unwrap();
+    assert_eq!(doc.animations().count(), 1);
+    let names = doc
+        .meshes()
+        .next()
+        .unwrap()
+        .extras()
+        .as_ref()
+        .unwrap()
+        .get()
+        .to_string();
+    assert!(
+        names.contains("targetNames") && names.contains("upper_z-"),
+        "{names}"
+    );
 }

@@ -1,14 +1,150 @@
 //! The demo (the README's main command): bake the embedded reference head, play the embedded
-//! sample utterance, and write the video, trace, plot, bake preview and pack under `out/`.
+//! sample utterance, and write the video (MP4 with the speech when ffmpeg is on PATH, otherwise
+//! a GIF), the trace, the plot, the bake preview, the pack and the animated glTF under `out/`.
+//!
+//! Everything is first written to a temporary sibling directory; only when all of it succeeded
+//! are the files moved into `out/`, so a failed run leaves `out/` as it was.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use crate::error::{Error, Result};
+use visema_bake::{BakeOptions, LandmarksFile, MeshFormat};
+use visema_formats::pack;
+use visema_player::Player;
 
-/// Runs the demo into `out`.
-pub fn run(out: &Path, fps: f64, size: (u32, u32), quiet: bool) -> Result<()> {
-    let _ = (out, fps, size, quiet);
-    Err(Error::usage(
-        "the demo's embedded assets are not in this build yet",
-    ))
+use super::Loaded;
+use crate::atomic::TempDir;
+use crate::error::{Cause, Error, Result};
+use crate::input::{self, TranscriptOptions};
+use crate::output::mp4::ffmpeg_available;
+use crate::render::Framing;
+use crate::timeline::{self, Clock};
+
+/// The reference head made by `visema-headgen` (`assets/head/`).
+static HEAD_GLB: &[u8] = include_bytes!("../../../../assets/head/reference.glb");
+/// Its landmarks.
+static HEAD_LANDMARKS: &[u8] = include_bytes!("../../../../assets/head/reference.landmarks.json");
+/// The sample utterance exercising every viseme class (`assets/utterances/`).
+static SAMPLE_WAV: &[u8] = include_bytes!("../../../../assets/utterances/ptbr-visemes.wav");
+/// Its timed phones.
+static SAMPLE_TEXTGRID: &[u8] =
+    include_bytes!("../../../../assets/utterances/ptbr-visemes.TextGrid");
+/// What the sample says.
+pub const SAMPLE_SENTENCE: &str =
+    "Zé, você quer um bonito ninho de maçã? A vovó rica e a filha já pedem tudo.";
+
+/// The files the demo writes, in the order they are listed.
+pub const FILES: [&str; 10] = [
+    "speech.mp4",
+    "speech.gif",
+    "trace.csv",
+    "plot.png",
+    "plot.svg",
+    "bake-preview.png",
+    "reference.vpk",
+    "speech.glb",
+    "sample.wav",
+    "sample.TextGrid",
+];
+
+fn bake_err(e: impl std::fmt::Display) -> Error {
+    Error::at("embedded reference head", Cause::Bake(e.to_string()))
+}
+
+/// Runs the demo into `out`; returns the paths written.
+pub fn run(out: &Path, fps: f64, size: (u32, u32), quiet: bool) -> Result<Vec<PathBuf>> {
+    let say = |s: &str| {
+        if !quiet {
+            eprintln!("{s}");
+        }
+    };
+    let tmp = TempDir::create(out).map_err(|e| Error::at(out.display(), e))?;
+    let t = tmp.path().to_path_buf();
+    let wio = |p: &Path, e: std::io::Error| Error::at(p.display(), e);
+    let write = |name: &str, bytes: &[u8]| -> Result<()> {
+        let p = t.join(name);
+        std::fs::write(&p, bytes).map_err(|e| wio(&p, e))
+    };
+
+    say("demo: baking the reference head (assets/head/reference.glb)");
+    let landmarks =
+        LandmarksFile::parse(HEAD_LANDMARKS, "reference.landmarks.json").map_err(bake_err)?;
+    let src = visema_bake::load_mesh_bytes(HEAD_GLB, MeshFormat::Glb, "reference.glb", None)
+        .map_err(bake_err)?;
+    let opts = BakeOptions {
+        landmarks: Some(landmarks),
+        landmarks_name: Some("reference.landmarks.json".into()),
+        ..BakeOptions::default()
+    };
+    let baked = visema_bake::bake(&src, &opts).map_err(bake_err)?;
+    write("reference.vpk", &baked.bytes)?;
+    let preview = visema_bake::preview::render(&baked.pack, &baked.report.mouth.line_head_mm)
+        .map_err(bake_err)?;
+    write("bake-preview.png", &preview)?;
+
+    write("sample.wav", SAMPLE_WAV)?;
+    write("sample.TextGrid", SAMPLE_TEXTGRID)?;
+    say(&format!("demo: playing \"{SAMPLE_SENTENCE}\""));
+    let pack_path = t.join("reference.vpk");
+    let pack = pack::read(&baked.bytes).map_err(|e| Error::at(pack_path.display(), e))?;
+    let phones = input::read_phones(
+        &t.join("sample.TextGrid"),
+        &TranscriptOptions::default(),
+        quiet,
+    )?;
+    let player = Player::from_pack(&pack).map_err(|e| Error::at("reference.vpk", e))?;
+    let l = Loaded {
+        pack_path: "reference.vpk".into(),
+        pack,
+        phones,
+        player,
+    };
+    let stream = timeline::stream(&l.player, &l.phones, false, quiet)?;
+
+    let video = if ffmpeg_available() {
+        "speech.mp4"
+    } else {
+        "speech.gif"
+    };
+    if video == "speech.gif" {
+        say(
+            "demo: ffmpeg is not on PATH, so the video is a GIF without sound (install ffmpeg for an MP4 with the speech)",
+        );
+    } else {
+        say("demo: ffmpeg found: the video is an MP4 with the speech");
+    }
+    let args = super::render::RenderArgs {
+        audio: Some(t.join("sample.wav")),
+        fps,
+        size,
+        framing: Framing::LowerFace,
+        supersample: 2,
+        quiet,
+    };
+    super::render::run(&l, &stream, &args, &t.join(video))?;
+    let dur = super::render::duration(&l, Some(&t.join("sample.wav")), fps, true)?;
+    let csv = super::trace::csv(&l, &stream, Clock::covering(dur, fps))?;
+    write("trace.csv", csv.as_bytes())?;
+    let plot_clock = Clock::covering(l.phones.end(), 200.0);
+    super::plot::run(&l, &stream, plot_clock, &t.join("plot.png"))?;
+    super::plot::run(&l, &stream, plot_clock, &t.join("plot.svg"))?;
+    super::export::run(
+        &l,
+        &stream,
+        Clock::covering(l.phones.end(), 30.0),
+        &t.join("speech.glb"),
+    )?;
+
+    // Everything is made: move it into `out/`, file by file (each rename is atomic).
+    std::fs::create_dir_all(out).map_err(|e| wio(out, e))?;
+    let mut written = Vec::new();
+    for name in FILES {
+        let from = t.join(name);
+        if from.exists() {
+            let to = out.join(name);
+            std::fs::rename(&from, &to).map_err(|e| wio(&to, e))?;
+            written.push(to);
+        }
+    }
+    drop(tmp);
+    Ok(written)
 }

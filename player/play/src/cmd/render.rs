@@ -135,6 +135,10 @@ pub fn run(l: &Loaded, stream: &Stream<'_>, args: &RenderArgs, out: &Path) -> Re
             crate::output::mp4::Mp4Error::NoFfmpeg,
         ));
     }
+    if kind == Kind::Frames {
+        // Refuse a directory of someone else's files before rendering anything.
+        crate::atomic::replaceable(out, &is_frame_name).map_err(|e| Error::at(out.display(), e))?;
+    }
     let dur = duration(l, args.audio.as_deref(), args.fps, args.quiet)?;
     let clock = Clock::covering(dur, args.fps);
     let opts = RenderOptions {

@@ -141,6 +141,12 @@ const AXIS: Rgb = [90, 94, 100];
 const TEXT: Rgb = [30, 32, 36];
 const BOUNDARY: Rgb = [150, 160, 180];
 
+/// Width of a label row's text, pixels: the bitmap font's 12-pixel cells, or about 8 pixels per
+/// character of a 12-14 px proportional font.
+fn label_width(s: &str, ascii: bool) -> f32 {
+    s.chars().count() as f32 * if ascii { 12.0 } else { 8.5 }
+}
+
 /// Draws `data` with `painter`. `ascii` spells labels for a font without IPA.
 pub fn draw(data: &PlotData, painter: &mut dyn Painter, ascii: bool) {
     let label = |s: &str| {
@@ -269,11 +275,11 @@ pub fn draw(data: &PlotData, painter: &mut dyn Painter, ascii: bool) {
             label(&iv.phone)
         };
         // Labels that do not fit their interval are left out rather than overlapped.
-        if 8.0 * ph.chars().count() as f32 <= room + 6.0 {
+        if label_width(&ph, ascii) <= room - 2.0 {
             painter.text(xm, ph_y, &ph, 14.0, TEXT, Anchor::Middle);
         }
         let vs = label(&iv.viseme);
-        if 7.0 * vs.chars().count() as f32 <= room + 6.0 {
+        if label_width(&vs, ascii) <= room - 2.0 {
             painter.text(xm, vis_y, &vs, 12.0, [60, 90, 160], Anchor::Middle);
         }
         if let Some(t) = iv.target {

@@ -83,16 +83,19 @@ impl Camera {
         let (centre, half_h, half_w) = match opts.framing {
             Framing::LowerFace => {
                 // From below the chin to above the upper lip (the nose base), as wide as the
-                // mouth with some cheek on each side.
-                let chin_z = if rig.p4[2] < -1e-3 {
-                    rig.p4[2]
-                } else {
-                    -0.9 * mouth_w
-                };
-                let bottom = chin_z - 0.30 * (-chin_z);
-                let top = 0.85 * (-chin_z);
-                let half_w = 0.95 * mouth_w;
-                let cy = 0.5 * rig.p4[1].min(0.0);
+                // mouth with some cheek on each side, around the mouth centre (between P1 and
+                // P3; the head frame's origin, for a pack made as the contract says).
+                let mc = Vec3::new(
+                    0.0,
+                    0.5 * (rig.p1[1] + rig.p3[1]),
+                    0.5 * (rig.p1[2] + rig.p3[2]),
+                );
+                let drop = mc.z - rig.p4[2];
+                let drop = if drop > 1e-3 { drop } else { 0.9 * mouth_w };
+                let bottom = mc.z - 1.45 * drop;
+                let top = mc.z + 1.0 * drop;
+                let half_w = 1.1 * mouth_w;
+                let cy = mc.y + 0.5 * (rig.p4[1] - mc.y).min(0.0);
                 (
                     Vec3::new(0.0, cy, 0.5 * (bottom + top)),
                     0.5 * (top - bottom),

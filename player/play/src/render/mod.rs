@@ -81,6 +81,7 @@ pub struct Renderer {
     clip: Vec<Vec4>,
     vis: VisBuffer,
     srgb: SrgbTable,
+    mouth_box: shade::MouthBox,
 }
 
 impl Renderer {
@@ -123,6 +124,7 @@ impl Renderer {
             clip: vec![Vec4::ZERO; n],
             vis: VisBuffer::new(opts.width as usize * ss, opts.height as usize * ss),
             srgb: SrgbTable::new(),
+            mouth_box: shade::MouthBox::new(&pack.rig),
         })
     }
 
@@ -223,12 +225,14 @@ impl Renderer {
             m2.surface
         };
         let v = (self.camera.eye - p).normalize_or(-self.camera.forward);
-        Some(shade::shade(
-            &Material { albedo, surface },
-            n,
-            v,
-            &self.lights,
-        ))
+        let mut m = Material { albedo, surface };
+        // Skin far behind the lips, within the mouth's width and height, is seen through the
+        // open mouth (the inside of the head): dark. Tested per sample, since such surfaces are
+        // often a few large triangles whose vertices lie outside the mouth.
+        if m.surface == shade::Surface::Skin && self.mouth_box.contains(p) {
+            m = Material::CAVITY;
+        }
+        Some(shade::shade(&m, n, v, &self.lights))
     }
 }
 

@@ -43,6 +43,49 @@ fn srgb8(r: u8, g: u8, b: u8) -> Vec3 {
     Vec3::new(lin(r), lin(g), lin(b))
 }
 
+/// Linear albedo of the mouth's interior.
+const CAVITY: Vec3 = Vec3::new(0.105, 0.012, 0.016);
+
+impl Material {
+    /// The inside of the mouth.
+    pub const CAVITY: Material = Material {
+        albedo: CAVITY,
+        surface: Surface::Cavity,
+    };
+}
+
+/// The space behind the lips (head frame, mm): within 0.45 mouth widths of the midline and of
+/// the mouth centre's height, and more than 0.3 mouth widths behind the lips' front.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MouthBox {
+    half_w: f32,
+    centre_z: f32,
+    half_h: f32,
+    back_y: f32,
+}
+
+impl MouthBox {
+    /// The box of a rig.
+    pub fn new(rig: &Rig) -> MouthBox {
+        let mw = if rig.mouth_width_mm > 1e-3 {
+            rig.mouth_width_mm
+        } else {
+            50.0
+        };
+        MouthBox {
+            half_w: 0.45 * mw,
+            centre_z: 0.5 * (rig.p1[2] + rig.p3[2]),
+            half_h: 0.45 * mw,
+            back_y: rig.p1[1].max(rig.p3[1]) - 0.3 * mw,
+        }
+    }
+
+    /// Whether a head frame point is inside.
+    pub fn contains(&self, p: Vec3) -> bool {
+        p.x.abs() < self.half_w && (p.z - self.centre_z).abs() < self.half_h && p.y < self.back_y
+    }
+}
+
 fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
     let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
@@ -62,6 +105,7 @@ fn is_cavity_name(name: &str) -> bool {
 pub fn vertex_materials(mesh: &Mesh, frame: &HeadFrame, rig: &Rig) -> Vec<Material> {
     let skin = srgb8(222, 170, 146);
     let lip = srgb8(186, 100, 98);
+    let cavity = CAVITY;
     let n = mesh.positions.len();
     let mut out = vec![
         Material {
@@ -75,30 +119,39 @@ pub fn vertex_materials(mesh: &Mesh, frame: &HeadFrame, rig: &Rig) -> Vec<Materi
     } else {
         50.0
     };
-    let up_h = if rig.p1[2] > 1e-3 {
-        rig.p1[2] * 1.45
+    // Lip outline: an ellipse in the frontal plane around the mouth centre (between P1 and P3),
+    // as wide as the mouth and reaching a little past P1 above and P3 below.
+    let mc = [
+        0.0,
+        0.5 * (rig.p1[1] + rig.p3[1]),
+        0.5 * (rig.p1[2] + rig.p3[2]),
+    ];
+    let up_h = if rig.p1[2] - mc[2] > 1e-3 {
+        (rig.p1[2] - mc[2]) * 1.45
     } else {
         0.17 * mw
     };
-    let lo_h = if rig.p3[2] < -1e-3 {
-        -rig.p3[2] * 1.35
+    let lo_h = if mc[2] - rig.p3[2] > 1e-3 {
+        (mc[2] - rig.p3[2]) * 1.35
     } else {
         0.2 * mw
     };
     let half_w = 0.5 * mw * 1.02;
     let front_y = rig.p2[1] - 0.25 * mw;
+    // Skin well behind the corners and inside the lip outline is the inside of the mouth.
+    let deep_y = rig.p2[1] - 0.12 * mw;
+    let lip_front = rig.p1[1].max(rig.p3[1]);
     for sm in &mesh.submeshes {
         let first = sm.first_vertex as usize;
         let end = first.saturating_add(sm.vertex_count as usize).min(n);
         if first >= end {
             continue;
         }
-        let cavity = is_cavity_name(&sm.name);
         match sm.role {
-            Role::Skin | Role::Other if cavity => {
+            Role::Skin | Role::Other if is_cavity_name(&sm.name) => {
                 for m in &mut out[first..end] {
                     *m = Material {
-                        albedo: srgb8(92, 30, 34),
+                        albedo: cavity,
                         surface: Surface::Cavity,
                     };
                 }
@@ -106,11 +159,30 @@ pub fn vertex_materials(mesh: &Mesh, frame: &HeadFrame, rig: &Rig) -> Vec<Materi
             Role::Skin => {
                 for (i, m) in out[first..end].iter_mut().enumerate() {
                     let h = frame.to_head(mesh.positions[first + i]);
-                    let b = if h[2] >= 0.0 { up_h } else { lo_h };
-                    let e = ((h[0] / half_w).powi(2) + (h[2] / b).powi(2)).sqrt();
+                    let dz = h[2] - mc[2];
+                    let b = if dz >= 0.0 { up_h } else { lo_h };
+                    let e = ((h[0] / half_w).powi(2) + (dz / b).powi(2)).sqrt();
                     let t = (1.0 - smoothstep(0.8, 1.05, e))
                         * smoothstep(front_y - 0.1 * mw, front_y, h[1]);
-                    m.albedo = skin.lerp(lip, t);
+                    let region = (1.0 - smoothstep(0.48 * mw, 0.56 * mw, h[0].abs()))
+                        * (1.0 - smoothstep(0.30 * mw, 0.36 * mw, dz.abs()));
+                    let deep = 1.0 - smoothstep(deep_y - 0.05 * mw, deep_y, h[1]);
+                    // Inner cheek walls face the midline (outer cheeks face away from it).
+                    let nrm = mesh.normals.get(first + i).copied().unwrap_or([0.0; 3]);
+                    let r = &frame.rotation;
+                    let nx = r[0][0] * nrm[0] + r[0][1] * nrm[1] + r[0][2] * nrm[2];
+                    let medial = smoothstep(0.25, 0.45, -h[0].signum() * nx)
+                        * (1.0 - smoothstep(rig.p2[1], rig.p2[1] + 0.03 * mw, h[1]))
+                        * smoothstep(0.15 * mw, 0.25 * mw, h[0].abs());
+                    // Within the lip outline, the farther behind the lips' front, the deeper
+                    // inside the mouth (a cheap stand-in for the shadow the lips cast).
+                    let behind = (1.0 - smoothstep(0.85, 1.0, e))
+                        * smoothstep(0.08 * mw, 0.25 * mw, lip_front - h[1]);
+                    let inside = (region * deep.max(medial)).max(behind);
+                    m.albedo = skin.lerp(lip, t).lerp(cavity, inside);
+                    if inside > 0.5 {
+                        m.surface = Surface::Cavity;
+                    }
                 }
             }
             Role::UpperTeeth | Role::LowerTeeth => {
@@ -209,9 +281,18 @@ impl Lights {
 pub fn shade(m: &Material, n: Vec3, v: Vec3, lights: &Lights) -> Vec3 {
     let mut n = n.normalize_or(v);
     let mut nv = n.dot(v);
+    let mut m = *m;
     if nv < 0.0 {
         n = -n;
         nv = -nv;
+        // The inside of the skin: seen through the open mouth (a mesh without a cavity part,
+        // or past its cavity): dark, as the mouth's interior is.
+        if m.surface == Surface::Skin {
+            m = Material {
+                albedo: CAVITY,
+                surface: Surface::Cavity,
+            };
+        }
     }
     let (wrap, spec, shininess, ambient) = match m.surface {
         Surface::Skin => (0.35, 0.10, 24.0, 0.16),
