@@ -1,5 +1,5 @@
 //! Runs one workload's frames in a loop, for profilers (`perf record`, callgrind):
-//! `profile_frame [visema|dense|spheroids|copy] [TRIANGLES] [SECONDS]`.
+//! `profile_frame [visema|dense|spheroids|copy|proposed] [TRIANGLES] [SECONDS]`.
 
 use std::time::{Duration, Instant};
 
@@ -24,6 +24,24 @@ fn main() {
             std::process::exit(1);
         }
     };
+    if which == "stats" {
+        let rv = &w.pack.rig.vertices;
+        let count = |f: &dyn Fn(&visema_formats::pack::RigVertex) -> bool| {
+            rv.iter().filter(|v| f(v)).count()
+        };
+        println!(
+            "rig {}: jaw>0 {}, jaw>=0.999 {}, jaw<0.01 {}, lip>0 {}, lip>0 and jaw>0 {}, rigid (jaw=1, no lip) {}, jaw-only (no lip) {}",
+            rv.len(),
+            count(&|v| v.jaw > 0.0),
+            count(&|v| v.jaw >= 0.999),
+            count(&|v| v.jaw > 0.0 && v.jaw < 0.01),
+            count(&|v| v.upper > 0.0 || v.lower > 0.0),
+            count(&|v| (v.upper > 0.0 || v.lower > 0.0) && v.jaw > 0.0),
+            count(&|v| v.jaw == 1.0 && v.upper == 0.0 && v.lower == 0.0),
+            count(&|v| v.upper == 0.0 && v.lower == 0.0),
+        );
+        return;
+    }
     let mut st = w.frame_state();
     let (t, mut frames) = (Instant::now(), 0u64);
     while t.elapsed() < Duration::from_secs_f64(secs) {
@@ -32,6 +50,7 @@ fn main() {
                 "dense" => w.dense_frame(&mut st),
                 "spheroids" => w.spheroids_frame(&stream, &mut st),
                 "copy" => w.copy_frame(&mut st),
+                "proposed" => w.proposed_frame(&stream, &mut st),
                 _ => w.visema_frame(&stream, &mut st),
             }
         }

@@ -99,6 +99,7 @@ fn run(args: &Args) -> Result<Results, BenchError> {
     };
     let mut results = Vec::new();
     let mut mem = None;
+    let mut notes = Vec::new();
     for &n in &sizes {
         eprintln!("visema-bench: {n} triangles: generating and baking the reference head");
         let w = Workload::build(n)?;
@@ -116,6 +117,19 @@ fn run(args: &Args) -> Result<Results, BenchError> {
         let sph = measure(budget, || w.spheroids_frame(&stream, &mut st)).median_ns;
         let mut st = w.frame_state();
         let copy = measure(budget, || w.copy_frame(&mut st)).median_ns;
+        let mut st = w.frame_state();
+        let proposed = measure(budget, || w.proposed_frame(&stream, &mut st)).median_ns;
+        let (lip_only, jaw) = w.proposed.groups();
+        let dev = w.proposal_deviation(&stream);
+        notes.push(format!(
+            "{}: proposed loop (bench/src/proposal.rs; {lip_only} lip-only + {jaw} jaw vertices) {:.1} µs = {:.1}× faster than the player, {:.2}× the copy; largest difference from the player {:.1e} mm (positions), {:.1e} (normals)",
+            w.triangles,
+            proposed / 1e3,
+            visema / proposed,
+            proposed / copy,
+            dev.0,
+            dev.1
+        ));
         let rig_bytes = list_sections(&w.pack_bytes)
             .map_err(|e| format!("pack sections: {e}"))?
             .iter()
@@ -171,6 +185,7 @@ fn run(args: &Args) -> Result<Results, BenchError> {
         wasm,
         machine: machine(),
         command,
+        notes,
     })
 }
 

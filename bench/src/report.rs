@@ -64,6 +64,8 @@ pub struct Results {
     pub machine: String,
     /// The command line that made the run.
     pub command: String,
+    /// Extra lines printed under the table (not in the JSON).
+    pub notes: Vec<String>,
 }
 
 /// The goals of issue 6.
@@ -302,6 +304,9 @@ impl Results {
                 Err(why) => format!("skipped ({why})"),
             }
         );
+        for n in &self.notes {
+            let _ = writeln!(t, "\n{n}.");
+        }
         let _ = writeln!(t);
         let _ = writeln!(t, "| goal | measured | met |");
         let _ = writeln!(t, "|---|---|---|");
@@ -318,7 +323,7 @@ impl Results {
 }
 
 fn short(n: usize) -> String {
-    if n >= 1_000_000 {
+    if n >= 950_000 {
         format!("{:.1}M", n as f64 / 1e6)
     } else if n >= 1000 {
         format!("{:.0}k", n as f64 / 1e3)
@@ -378,6 +383,7 @@ mod tests {
             wasm: Err("no target".into()),
             machine: "test".into(),
             command: "test".into(),
+            notes: Vec::new(),
         }
     }
 
