@@ -291,6 +291,12 @@ pub fn bake_with_progress(
     )?;
     warnings.extend(fc.warnings.iter().cloned());
     let work = frame::to_working(&fc, &src.positions);
+    if let Some(v) = work.iter().position(|p| !p.is_finite()) {
+        return Err(BakeError::Degenerate {
+            file: file.to_string(),
+            reason: format!("vertex {v} is too far out to express in millimetres"),
+        });
+    }
     timer.lap("frame");
 
     // Surface.

@@ -233,6 +233,12 @@ fn bad_inputs_fail_cleanly() {
     assert!(line.contains("degenerate"), "{line}");
     let p = write(&d, "point.obj", b"v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n");
     fails(&d, &p, &[], "point.obj");
+    let p = write(
+        &d,
+        "huge.obj",
+        b"v 0 0 0\nv 3e38 0 0\nv 0 3e38 0\nv 0 0 3e38\nf 1 2 3\nf 1 3 4\nf 1 2 4\n",
+    );
+    fails(&d, &p, &[], "huge.obj");
     // No mouth: a smooth ellipsoid.
     let (v, f) = cuboid([0.0, 0.0, 0.0], [70.0, 100.0, 90.0]);
     let p = write(&d, "box.obj", obj_text(&[("head", v, f)], 1.0).as_bytes());
