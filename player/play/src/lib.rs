@@ -14,6 +14,7 @@
 //! * [`atomic`]: temp-file-and-rename writes, so a failed run leaves no partial output;
 //! * [`error`]: the one-line errors.
 #![deny(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod atomic;
 pub mod cmd;

@@ -24,10 +24,35 @@ impl Bin {
     }
 }
 
-/// Reduces `rgb` (3 bytes per pixel) to at most 256 colours by median cut. Returns the palette
-/// (3 bytes per colour) and the index of every pixel. Deterministic: ties are broken by bin key.
-/// Cost: one pass over the pixels plus O(bins · log bins) per split, bins ≤ 32768.
-pub fn quantize(rgb: &[u8]) -> (Vec<u8>, Vec<u8>) {
+/// A colour bin that no pixel of the frame fell in (mapped to its nearest colour on demand).
+pub const UNMAPPED: u16 = u16::MAX;
+
+/// The palette entry nearest to the centre of colour bin `key` (squared RGB distance; the
+/// lowest index on a tie).
+fn nearest(palette: &[u8], key: usize) -> u16 {
+    let centre = [
+        ((key >> 10) & 31) * 8 + 4,
+        ((key >> 5) & 31) * 8 + 4,
+        (key & 31) * 8 + 4,
+    ];
+    let mut best = (i64::MAX, 0u16);
+    for (i, c) in palette.chunks_exact(3).enumerate() {
+        let d: i64 = (0..3)
+            .map(|k| (c[k] as i64 - centre[k] as i64).pow(2))
+            .sum();
+        if d < best.0 {
+            best = (d, i as u16);
+        }
+    }
+    best.1
+}
+
+/// Chooses at most 256 colours for `rgb` (3 bytes per pixel) by median cut. Returns the palette
+/// (3 bytes per colour) and, for each of the 32768 15-bit colour bins, its palette index
+/// ([`UNMAPPED`] for bins no pixel fell in).
+/// Deterministic: ties are broken by bin key. Cost: one pass over the pixels plus
+/// O(bins · log bins) per split, bins ≤ 32768.
+pub fn palette(rgb: &[u8]) -> (Vec<u8>, Vec<u16>) {
     let key_of =
         |p: &[u8]| ((p[0] as u16 >> 3) << 10) | ((p[1] as u16 >> 3) << 5) | (p[2] as u16 >> 3);
     let mut hist = vec![Bin::default(); 1 << 15];
@@ -77,7 +102,7 @@ pub fn quantize(rgb: &[u8]) -> (Vec<u8>, Vec<u8>) {
         boxes.push((s + cut, e));
     }
     let mut palette = Vec::with_capacity(boxes.len() * 3);
-    let mut index_of = vec![0u8; 1 << 15];
+    let mut index_of = vec![UNMAPPED; 1 << 15];
     for (i, &(s, e)) in boxes.iter().enumerate() {
         let mut sum = [0u64; 3];
         let mut n = 0u64;
@@ -86,7 +111,7 @@ pub fn quantize(rgb: &[u8]) -> (Vec<u8>, Vec<u8>) {
             for (s, v) in sum.iter_mut().zip(b.sum) {
                 *s += v;
             }
-            index_of[b.key as usize] = i as u8;
+            index_of[b.key as usize] = i as u16;
         }
         let n = n.max(1);
         for s in sum {
@@ -96,11 +121,55 @@ pub fn quantize(rgb: &[u8]) -> (Vec<u8>, Vec<u8>) {
     if palette.is_empty() {
         palette.extend_from_slice(&[0, 0, 0]);
     }
-    let indices = rgb
-        .chunks_exact(3)
-        .map(|p| index_of[key_of(p) as usize])
-        .collect();
-    (palette, indices)
+    (palette, index_of)
+}
+
+/// Maps `rgb` (rows of `width` pixels) onto `palette` with Floyd-Steinberg error diffusion, so
+/// smooth shading does not band. The palette index of a colour is looked up by its 15-bit bin
+/// (`index_of`, from [`palette`]; bins the diffused error reaches that no pixel had get their
+/// nearest colour, remembered). Integer arithmetic in a fixed order: deterministic.
+pub fn dither(rgb: &[u8], width: usize, palette: &[u8], index_of: &mut [u16]) -> Vec<u8> {
+    let width = width.max(1);
+    let n = rgb.len() / 3;
+    let mut out = vec![0u8; n];
+    // Errors (×16) for the current and the next row, with one pixel of margin on each side.
+    let mut cur = vec![[0i32; 3]; width + 2];
+    let mut next = vec![[0i32; 3]; width + 2];
+    for (i, p) in rgb.chunks_exact(3).enumerate() {
+        let x = i % width;
+        if x == 0 && i > 0 {
+            std::mem::swap(&mut cur, &mut next);
+            next.iter_mut().for_each(|e| *e = [0; 3]);
+        }
+        let mut v = [0u8; 3];
+        for c in 0..3 {
+            v[c] = (p[c] as i32 + cur[x + 1][c] / 16).clamp(0, 255) as u8;
+        }
+        let key = ((v[0] as usize >> 3) << 10) | ((v[1] as usize >> 3) << 5) | (v[2] as usize >> 3);
+        if index_of[key] == UNMAPPED {
+            index_of[key] = nearest(palette, key);
+        }
+        let k = index_of[key] as u8;
+        out[i] = k;
+        let q = palette
+            .get(k as usize * 3..k as usize * 3 + 3)
+            .unwrap_or(&[0, 0, 0]);
+        for c in 0..3 {
+            let e = v[c] as i32 - q[c] as i32;
+            cur[x + 2][c] += e * 7;
+            next[x][c] += e * 3;
+            next[x + 1][c] += e * 5;
+            next[x + 2][c] += e;
+        }
+    }
+    out
+}
+
+/// [`palette`] then [`dither`]: the palette (3 bytes per colour) and every pixel's index.
+pub fn quantize(rgb: &[u8], width: usize) -> (Vec<u8>, Vec<u8>) {
+    let (pal, mut index_of) = palette(rgb);
+    let idx = dither(rgb, width, &pal, &mut index_of);
+    (pal, idx)
 }
 
 fn widest(bins: &[Bin]) -> (usize, u16) {
@@ -157,7 +226,7 @@ impl<W: Write> GifWriter<W> {
         if img.width != self.width || img.height != self.height {
             return Err(GifError::Size(img.width, img.height));
         }
-        let (palette, indices) = quantize(&img.rgb);
+        let (palette, indices) = quantize(&img.rgb, self.width as usize);
         let k = self.frames as f64;
         let cs = |t: f64| (t * 100.0 / self.fps).round() as i64;
         let delay = (cs(k + 1.0) - cs(k)).clamp(1, u16::MAX as i64) as u16;
@@ -191,7 +260,7 @@ mod tests {
             let c = [(i % 5 * 50) as u8, (i % 3 * 100) as u8, 7];
             rgb.extend_from_slice(&c);
         }
-        let (pal, idx) = quantize(&rgb);
+        let (pal, idx) = quantize(&rgb, 64);
         assert!(pal.len() / 3 <= 15);
         for (p, &i) in rgb.chunks_exact(3).zip(&idx) {
             let q = &pal[i as usize * 3..i as usize * 3 + 3];
@@ -208,7 +277,7 @@ mod tests {
                 rgb.extend_from_slice(&[(x * 4) as u8, (y * 4) as u8, ((x + y) * 2) as u8]);
             }
         }
-        let (pal, idx) = quantize(&rgb);
+        let (pal, idx) = quantize(&rgb, 64);
         assert_eq!(pal.len(), 256 * 3);
         let mut worst = 0i32;
         for (p, &i) in rgb.chunks_exact(3).zip(&idx) {
@@ -217,6 +286,25 @@ mod tests {
             }
         }
         assert!(worst <= 40, "{worst}");
+        // Dithering keeps local averages: 8x8 blocks within 2 levels of the original.
+        for by in 0..8 {
+            for bx in 0..8 {
+                for c in 0..3 {
+                    let (mut a, mut b) = (0i32, 0i32);
+                    for y in by * 8..by * 8 + 8 {
+                        for x in bx * 8..bx * 8 + 8 {
+                            let i = y * 64 + x;
+                            a += rgb[i * 3 + c] as i32;
+                            b += pal[idx[i] as usize * 3 + c] as i32;
+                        }
+                    }
+                    assert!(
+                        (a - b).abs() <= 2 * 64,
+                        "block {bx},{by} channel {c}: {a} vs {b}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
