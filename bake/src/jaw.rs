@@ -6,7 +6,9 @@
 //!   of a point seen from the TMJ (forward 0, up positive) and `φc` that of the mouth corner,
 //!   the weight falls from 1 at `φc - δd` to 0.5 at `φc` to 0 at `φc + δu` (two smoothstep
 //!   halves): 1 for the chin and the face below the lower lip, 0 for the nose, cheeks and
-//!   skull. `δu = 0.4 W / r`, `δd = 0.8 W / r` (`W` the mouth width, `r` the corner's distance
+//!   skull. `δu = 0.4 W / r`, `δd = 0.45 W / r` at and beyond the corners, narrowing to
+//!   `0.15 W / r` on the midline (`smoothstep(|x| / (W/2))` in between), so that the face under
+//!   the lower lip is all jaw (`W` the mouth width, `r` the corner's distance
 //!   to the TMJ): an angular band spreads the jaw's rotation evenly (the displacement and the
 //!   band's width both grow with the distance to the TMJ). The weight fades to 0 from `h + W/2`
 //!   in front of the TMJ back to it and down the neck (from 0.1 h to 1.6 h below the chin, `h`
@@ -29,7 +31,9 @@ use crate::regions::{Lip, Spheroids, smoothstep};
 /// Angular half-width of the band above the corner, in mouth widths at the corner's distance.
 pub const BAND_UP: f32 = 0.4;
 /// Angular half-width of the band below the corner, in mouth widths at the corner's distance.
-pub const BAND_DOWN: f32 = 0.8;
+pub const BAND_DOWN: f32 = 0.45;
+/// The same on the midline, where the face under the lower lip moves with the jaw.
+pub const BAND_DOWN_MID: f32 = 0.15;
 
 /// What the jaw weights are computed from (working coordinates, mm).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -70,7 +74,11 @@ impl JawModel {
             .sqrt()
             .max(1.0);
         let phi_c = (self.corner.z - t.z).atan2(self.corner.y - t.y);
-        let (du, dd) = (BAND_UP * w / rc, BAND_DOWN * w / rc);
+        // Below the mouth the band is narrow on the midline (the face under the lower lip is all
+        // jaw) and widens to its full width at the corners and beyond, smoothly in |x|.
+        let u = (p.x - self.origin.x).abs() / self.half_width.max(1e-6);
+        let down = BAND_DOWN_MID + (BAND_DOWN - BAND_DOWN_MID) * smoothstep(u);
+        let (du, dd) = (BAND_UP * w / rc, down * w / rc);
         let phi = (p.z - t.z).atan2(p.y - t.y);
         // Two smoothstep halves meeting at 0.5 with zero slope at the corner's angle: C1.
         let band = if phi <= phi_c {

@@ -146,9 +146,12 @@ fn lips_get_their_own_region_and_the_jaw_follows_the_lower_lip() {
         let (_, _, j) = at(k);
         assert!((j - 0.5).abs() < 0.1, "corner {k}: {:?}", at(k));
     }
-    // Chin moves with the jaw only.
+    // Chin moves with the jaw only, and so does the face between the lower lip and the chin.
     let (u, l, j) = at(152);
     assert!(u == 0.0 && l == 0.0 && j > 0.99, "{:?}", at(152));
+    for k in [18, 200, 199, 175] {
+        assert!(at(k).2 > 0.97, "lower face vertex {k}: {:?}", at(k));
+    }
     // Nose, eyes, forehead: nothing.
     for k in [1, 4, 5, 2, 33, 263, 133, 362, 10, 151] {
         assert_eq!(at(k), (0.0, 0.0, 0.0), "vertex {k}");
