@@ -40,6 +40,23 @@ fn main() {
             count(&|v| v.jaw == 1.0 && v.upper == 0.0 && v.lower == 0.0),
             count(&|v| v.upper == 0.0 && v.lower == 0.0),
         );
+        if let Ok(secs) = visema_formats::pack::list_sections(&w.pack_bytes) {
+            for sec in secs {
+                println!(
+                    "section {:?}: {} bytes ({:.1} per vertex)",
+                    sec.section,
+                    sec.length,
+                    sec.length as f64 / w.vertices as f64
+                );
+            }
+        }
+        println!(
+            "pack {} bytes, glb {} bytes, {} vertices, {} triangles",
+            w.pack_bytes.len(),
+            w.glb.len(),
+            w.vertices,
+            w.triangles
+        );
         return;
     }
     let mut st = w.frame_state();

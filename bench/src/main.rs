@@ -100,6 +100,7 @@ fn run(args: &Args) -> Result<Results, BenchError> {
     let mut results = Vec::new();
     let mut mem = None;
     let mut notes = Vec::new();
+    let mut smoke_pack: Option<Vec<u8>> = None;
     for &n in &sizes {
         eprintln!("visema-bench: {n} triangles: generating and baking the reference head");
         let w = Workload::build(n)?;
@@ -109,6 +110,9 @@ fn run(args: &Args) -> Result<Results, BenchError> {
             w.triangles, w.vertices, w.affected_vertices, bake_total_ms
         );
         let stream = w.stream()?;
+        if smoke_pack.is_none() {
+            smoke_pack = Some(w.pack_bytes.clone());
+        }
         let mut st = w.frame_state();
         let visema = measure(budget, || w.visema_frame(&stream, &mut st)).median_ns;
         let mut st = w.frame_state();
@@ -159,10 +163,22 @@ fn run(args: &Args) -> Result<Results, BenchError> {
         });
     }
     let (memory_triangles, m) = mem.ok_or("no sizes to run")?;
+    let smoke_pack = smoke_pack.ok_or("no sizes to run")?;
     let wasm = if args.wasm {
         eprintln!("visema-bench: building visema-wasm for {}", wasm::TARGET);
         match wasm::measure() {
-            wasm::WasmSize::Built { bytes, .. } => Ok(bytes),
+            wasm::WasmSize::Built { bytes, path } => {
+                // The module must also work: the Node smoke test on the smallest pack.
+                let pack = wasm::target_dir().join("visema-bench-smoke.vpk");
+                let line = match std::fs::write(&pack, &smoke_pack) {
+                    Ok(()) => wasm::smoke(&path, &pack)
+                        .unwrap_or_else(|e| format!("wasm smoke test: {e}")),
+                    Err(e) => format!("wasm smoke test: cannot write {}: {e}", pack.display()),
+                };
+                eprintln!("visema-bench: {line}");
+                notes.push(line);
+                Ok(bytes)
+            }
             wasm::WasmSize::Skipped(why) => {
                 eprintln!("visema-bench: wasm size skipped: {why}");
                 Err(why)

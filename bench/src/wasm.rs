@@ -121,3 +121,19 @@ pub fn measure() -> WasmSize {
         Err(e) => WasmSize::Skipped(format!("{}: {e}", path.display())),
     }
 }
+
+/// Runs `player/wasm/smoke.mjs` (Node) on a built module and a pack file: `Ok(its line)`,
+/// `Err(why)` if it failed, or `Err("skipped: ...")` when Node is not installed.
+pub fn smoke(wasm: &Path, pack: &Path) -> Result<String, String> {
+    let script = workspace_root().join("player/wasm/smoke.mjs");
+    let out = Command::new("node")
+        .arg(&script)
+        .arg(wasm)
+        .arg(pack)
+        .output();
+    match out {
+        Err(e) => Err(format!("skipped: cannot run node ({e})")),
+        Ok(o) if o.status.success() => Ok(last_line(&o.stdout)),
+        Ok(o) => Err(last_line(&o.stderr)),
+    }
+}
