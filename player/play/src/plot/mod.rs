@@ -85,8 +85,26 @@ pub trait Painter {
     fn text(&mut self, x: f32, y: f32, text: &str, size: f32, colour: Rgb, anchor: Anchor);
 }
 
-/// Picture size, pixels.
+/// Smallest picture width, pixels.
 pub const WIDTH: f32 = 1600.0;
+/// Largest picture width, pixels.
+pub const MAX_WIDTH: f32 = 8000.0;
+/// Horizontal scale for long utterances, pixels per second.
+const PX_PER_S: f64 = 360.0;
+
+impl PlotData {
+    /// Picture width, pixels: [`WIDTH`], or wider for long utterances so that labels keep their
+    /// room (360 px per second, at most [`MAX_WIDTH`]).
+    pub fn width(&self) -> f32 {
+        let t = self
+            .times
+            .last()
+            .copied()
+            .unwrap_or(0.0)
+            .max(self.intervals.last().map_or(0.0, |i| i.end));
+        ((t * PX_PER_S) as f32 + LEFT + RIGHT).clamp(WIDTH, MAX_WIDTH)
+    }
+}
 const LEFT: f32 = 110.0;
 const RIGHT: f32 = 30.0;
 const TOP: f32 = 50.0;
@@ -157,7 +175,8 @@ pub fn draw(data: &PlotData, painter: &mut dyn Painter, ascii: bool) {
         }
     };
     let total_h = height(data.panels.len());
-    painter.rect(0.0, 0.0, WIDTH, total_h, [255, 255, 255]);
+    let width = data.width();
+    painter.rect(0.0, 0.0, width, total_h, [255, 255, 255]);
     painter.text(LEFT, 30.0, &label(&data.title), 18.0, TEXT, Anchor::Start);
     let t0 = 0.0f64.min(data.times.first().copied().unwrap_or(0.0));
     let t1 = data
@@ -167,7 +186,7 @@ pub fn draw(data: &PlotData, painter: &mut dyn Painter, ascii: bool) {
         .unwrap_or(1.0)
         .max(data.intervals.last().map(|i| i.end).unwrap_or(0.0))
         .max(t0 + 1e-3);
-    let plot_w = WIDTH - LEFT - RIGHT;
+    let plot_w = width - LEFT - RIGHT;
     let x_of = |t: f64| LEFT + ((t - t0) / (t1 - t0)) as f32 * plot_w;
     let panels_bottom = TOP + data.panels.len() as f32 * (PANEL_H + GAP) - GAP;
     // Viseme boundaries across all panels, phone boundaries in the label rows.

@@ -2,7 +2,7 @@
 //! image (labels spelled in ASCII).
 
 use super::font::{DESCENDERS, GLYPH_H, GLYPH_W, glyph};
-use super::{Anchor, Painter, PlotData, Rgb, WIDTH, draw, height};
+use super::{Anchor, Painter, PlotData, Rgb, draw, height};
 use crate::render::Image;
 
 /// An RGB image being drawn on.
@@ -177,7 +177,7 @@ fn is_combining(c: char) -> bool {
 
 /// The plot as an image.
 pub fn render(data: &PlotData) -> Image {
-    let mut c = Canvas::new(WIDTH as usize, height(data.panels.len()) as usize);
+    let mut c = Canvas::new(data.width() as usize, height(data.panels.len()) as usize);
     draw(data, &mut c, true);
     c.into_image()
 }

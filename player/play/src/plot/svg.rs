@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::{Anchor, Painter, PlotData, Rgb, WIDTH, draw, height};
+use super::{Anchor, Painter, PlotData, Rgb, draw, height};
 
 /// Collects SVG elements.
 #[derive(Debug, Default)]
@@ -118,7 +118,7 @@ pub fn render(data: &PlotData) -> String {
     format!(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{hh}\" viewBox=\"0 0 {w} {hh}\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n{}</svg>\n",
         p.body,
-        w = n(WIDTH),
+        w = n(data.width()),
         hh = n(h)
     )
 }
