@@ -5,11 +5,11 @@
 
 /// `visema-bake assets/head/reference.glb` (default options): the pack's bytes.
 /// Test: `packs::reference_pack`.
-pub const REFERENCE_PACK: &str = "b4945cef5dab5d27abecef3247ac56ab7ad92ca0d1adbf53e9e5394c4cce065f";
+pub const REFERENCE_PACK: &str = "b4fbb71ff740908516844353208f20743690d38abad46ac797afeed02bdce9f6";
 
 /// `visema-bake` of the MediaPipe canonical face (shared corpus, default options).
 /// Test: `packs::mediapipe_pack`.
-pub const MEDIAPIPE_PACK: &str = "ba1f17c9c2d61c612d0a24e5b1219c951cfaf467503c12efea4f9bccec86f150";
+pub const MEDIAPIPE_PACK: &str = "8e816d62defd411c68a9d9f3b285773581a593d537da95b861fe7f781eff4f50";
 
 /// `visema-play trace <reference pack> assets/utterances/ptbr-bolo.TextGrid --fps 100`: the CSV.
 /// Test: `processes::trace_csv`.
@@ -20,18 +20,18 @@ pub const TRACE_BOLO: &str = "a43d57bd476942eab8707d6ffd38f74b8eeceb69ed9c994a05
 pub const FRAMES: &[(&str, &str)] = &[
     (
         "ptbr-bolo",
-        "80374b87e1d58e08e158bfb62af0711424caea38f68db1c72ef4a260c12a75f8",
+        "3286a26e7985920dff578e437ddbf6cf965585a70198ecaa61a3b05d28b3076c",
     ),
     (
         "ptbr-bomdia",
-        "cb5a47bae5349038f423470e6a14be29c49cf4a8f5c6329f2b39aa2665cfdd1f",
+        "722f07c59396eb9571ee45b9e49f1989927d90f5305d701fa737a78207f749f5",
     ),
     (
         "ptbr-carro",
-        "c11f9c60a1edcf0d826a9ee3abf90e008ce1ed9b5ae80ea39586dc104df02aa3",
+        "3587c44db54c602a68d86ae2891b396889e563b4375191df1d9bbb3f6c59bef6",
     ),
     (
         "ptbr-visemes",
-        "0cf0563a61ecc2108a321fc7a333bb459275805b628cf500f51dc69dc9eac112",
+        "7be3094f2f4df3e4753cbaee5452b3d8daaace1e418863bf418d4e8f7c18ada4",
     ),
 ];
