@@ -10,7 +10,7 @@ use std::process::ExitCode;
 
 use visema_bench::alloc_count::CountingAlloc;
 use visema_bench::report::{FrameNs, Results, SizeResult};
-use visema_bench::timing::{Budget, measure};
+use visema_bench::timing::{Budget, measure_interleaved};
 use visema_bench::workload::{BenchError, QUICK_SIZES, SIZES, Workload, bake_glb};
 use visema_bench::{memory, wasm};
 use visema_formats::pack::{Section, list_sections};
@@ -113,22 +113,29 @@ fn run(args: &Args) -> Result<Results, BenchError> {
         if smoke_pack.is_none() {
             smoke_pack = Some(w.pack_bytes.clone());
         }
-        let mut st = w.frame_state();
-        let visema = measure(budget, || w.visema_frame(&stream, &mut st)).median_ns;
-        let mut st = w.frame_state();
-        let dense = measure(budget, || w.dense_frame(&mut st)).median_ns;
-        let mut st = w.frame_state();
-        let sph = measure(budget, || w.spheroids_frame(&stream, &mut st)).median_ns;
-        let mut st = w.frame_state();
-        let copy = measure(budget, || w.copy_frame(&mut st)).median_ns;
-        let mut st = w.frame_state();
-        let proposed = measure(budget, || w.proposed_frame(&stream, &mut st)).median_ns;
+        // The four workloads and the proposal, sampled round-robin (see `measure_interleaved`).
+        let mut s1 = w.frame_state();
+        let mut s2 = w.frame_state();
+        let mut s3 = w.frame_state();
+        let mut s4 = w.frame_state();
+        let mut s5 = w.frame_state();
+        let t = measure_interleaved(
+            budget,
+            &mut [
+                &mut || w.visema_frame(&stream, &mut s1),
+                &mut || w.dense_frame(&mut s2),
+                &mut || w.spheroids_frame(&stream, &mut s3),
+                &mut || w.copy_frame(&mut s4),
+                &mut || w.proposed_frame(&stream, &mut s5),
+            ],
+        );
+        let [visema, dense, sph, copy, proposed] = [0, 1, 2, 3, 4].map(|k| t[k].median_ns);
         let (lip_only, jaw) = w.proposed.groups();
         let dev = w.proposal_deviation(&stream);
         notes.push(format!(
-            "{}: proposed loop (bench/src/proposal.rs; {lip_only} lip-only + {jaw} jaw vertices) {:.1} µs = {:.1}× faster than the player, {:.2}× the copy; largest difference from the player {:.1e} mm (positions), {:.1e} (normals)",
+            "{}: proposed loop (bench/src/proposal.rs; {lip_only} lip-only + {jaw} jaw vertices) {} = {:.1}× faster than the player, {:.2}× the copy; largest difference from the player {:.1e} mm (positions), {:.1e} (normals)",
             w.triangles,
-            proposed / 1e3,
+            visema_bench::report::us(proposed),
             visema / proposed,
             proposed / copy,
             dev.0,

@@ -336,7 +336,8 @@ fn pct(a: usize, b: usize) -> f64 {
     100.0 * a as f64 / b.max(1) as f64
 }
 
-fn us(ns: f64) -> String {
+/// A duration in ns as `12.3 µs` or `4.56 ms`.
+pub fn us(ns: f64) -> String {
     if ns >= 1e6 {
         format!("{:.2} ms", ns / 1e6)
     } else {

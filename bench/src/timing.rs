@@ -74,6 +74,47 @@ pub fn measure<R, F: FnMut() -> R>(budget: Budget, mut f: F) -> Timing {
     }
 }
 
+/// Measures several workloads **interleaved**: after each one's warm-up and calibration, the
+/// samples are taken round-robin (one sample of each, then the next round), so that load from
+/// other processes on a shared machine falls on all of them alike and their ratios stay
+/// meaningful. One [`Timing`] per workload, in order.
+pub fn measure_interleaved(budget: Budget, work: &mut [&mut dyn FnMut()]) -> Vec<Timing> {
+    let mut iters = Vec::with_capacity(work.len());
+    for f in work.iter_mut() {
+        let start = Instant::now();
+        let mut calls = 0u64;
+        while calls == 0 || start.elapsed() < budget.warm_up {
+            f();
+            calls += 1;
+        }
+        let per_call = start.elapsed().as_secs_f64() / calls as f64;
+        iters.push(((budget.sample.as_secs_f64() / per_call.max(1e-9)).ceil() as u64).max(1));
+    }
+    let mut samples = vec![Vec::with_capacity(budget.samples); work.len()];
+    for _ in 0..budget.samples.max(1) {
+        for (k, f) in work.iter_mut().enumerate() {
+            let t = Instant::now();
+            for _ in 0..iters[k] {
+                f();
+            }
+            samples[k].push(t.elapsed().as_secs_f64() * 1e9 / iters[k] as f64);
+        }
+    }
+    samples
+        .iter_mut()
+        .zip(iters)
+        .map(|(s, n)| {
+            s.sort_by(f64::total_cmp);
+            Timing {
+                median_ns: median_sorted(s),
+                min_ns: s[0],
+                max_ns: s[s.len() - 1],
+                iters_per_sample: n,
+            }
+        })
+        .collect()
+}
+
 /// The median of a sorted, non-empty slice (mean of the middle two for an even length).
 pub fn median_sorted(v: &[f64]) -> f64 {
     let n = v.len();
@@ -90,6 +131,27 @@ pub fn median_sorted(v: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn interleaved_measures_each_workload() {
+        let (mut a, mut b) = (0u64, 0u64);
+        let budget = Budget {
+            warm_up: Duration::from_millis(1),
+            sample: Duration::from_millis(1),
+            samples: 3,
+        };
+        let t = measure_interleaved(
+            budget,
+            &mut [&mut || a += 1, &mut || {
+                b += 1;
+                std::thread::sleep(Duration::from_micros(200));
+            }],
+        );
+        assert_eq!(t.len(), 2);
+        // The sleeping workload is the slower one.
+        assert!(t[1].median_ns > t[0].median_ns);
+        assert!(a >= 3 * t[0].iters_per_sample && b >= 3 * t[1].iters_per_sample);
+    }
 
     #[test]
     fn median_of_odd_and_even() {
