@@ -57,6 +57,24 @@ fn main() {
             w.vertices,
             w.triangles
         );
+        // How close the desktop-style evaluation (baseline b) is to the baked rig.
+        let (mut a, mut b) = (w.frame_state(), w.frame_state());
+        let (mut same, mut total, mut worst) = (0usize, 0usize, 0.0f32);
+        for _ in 0..w.times.len() {
+            w.visema_frame(&stream, &mut a);
+            w.spheroids_frame(&stream, &mut b);
+            for (p, q) in a.positions.iter().zip(&b.positions) {
+                let d = (0..3).map(|k| (p[k] - q[k]).abs()).fold(0.0f32, f32::max)
+                    * w.pack.frame.mm_per_unit;
+                worst = worst.max(d);
+                same += usize::from(d < 0.01);
+                total += 1;
+            }
+        }
+        println!(
+            "spheroids baseline vs player: {:.2} % of vertex-frames within 0.01 mm, largest difference {worst:.3} mm",
+            100.0 * same as f64 / total as f64
+        );
         return;
     }
     let mut st = w.frame_state();
