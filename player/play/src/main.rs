@@ -251,7 +251,7 @@ fn run(cli: Cli) -> Result<()> {
             let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
             let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
             let dur = cmd::render::duration(&l, audio.as_deref(), fps, quiet)?;
-            let text = cmd::trace::csv(&l, &stream, Clock::covering(dur, fps))?;
+            let text = cmd::trace::csv(&l, &stream, Clock::checked(dur, fps)?)?;
             cmd::emit(output.as_deref(), text.as_bytes())
         }
         Command::Pose {
@@ -325,7 +325,7 @@ fn run(cli: Cli) -> Result<()> {
             let fps = timeline::check_fps(fps)?;
             let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
             let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
-            let clock = Clock::covering(l.phones.end(), fps);
+            let clock = Clock::checked(l.phones.end(), fps)?;
             cmd::export::run(&l, &stream, clock, &output)?;
             say(format!(
                 "wrote {} ({} keyframes at {} fps)",
@@ -345,7 +345,7 @@ fn run(cli: Cli) -> Result<()> {
             let fps = timeline::check_fps(fps)?;
             let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
             let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
-            cmd::plot::run(&l, &stream, Clock::covering(l.phones.end(), fps), &output)?;
+            cmd::plot::run(&l, &stream, Clock::checked(l.phones.end(), fps)?, &output)?;
             say(format!("wrote {}", output.display()));
             Ok(())
         }

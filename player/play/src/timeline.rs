@@ -46,6 +46,9 @@ pub fn params(p: &Pose) -> crate::export::rig::PoseParams {
     }
 }
 
+/// The most frames one command makes (about 1.9 hours at 25 fps).
+pub const MAX_FRAMES: usize = 200_000;
+
 /// The frame clock: `count` frames at `fps`, frame `k` at `k / fps` s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Clock {
@@ -62,6 +65,19 @@ impl Clock {
             fps,
             count: frame_count(duration_s, fps),
         }
+    }
+
+    /// Frames covering `duration_s`, refused beyond [`MAX_FRAMES`] (a transcription or audio
+    /// file claiming days of speech would otherwise exhaust memory).
+    pub fn checked(duration_s: f64, fps: f64) -> Result<Clock> {
+        let c = Clock::covering(duration_s, fps);
+        if c.count > MAX_FRAMES {
+            return Err(Error::usage(format!(
+                "{duration_s:.1} s at {fps} fps is {} frames, more than the {MAX_FRAMES} this command makes; lower --fps or split the utterance",
+                c.count
+            )));
+        }
+        Ok(c)
     }
 
     /// Time of frame `k`, s.

@@ -523,3 +523,18 @@ fn plot_and_export_write_files_that_decode() {
         "{names}"
     );
 }
+
+#[test]
+fn absurd_lengths_are_refused_not_allocated() {
+    let d = scratch("long");
+    let pack = sphere_pack(&d);
+    let lab = d.join("long.lab");
+    // One phone lasting about 11.6 days.
+    std::fs::write(&lab, "0 10000000000000 a\n").unwrap();
+    let o = run(&d, &["trace", s(&pack), s(&lab)]);
+    assert!(
+        !o.status.success() && stderr(&o).contains("frames"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -122,15 +122,15 @@ pub fn run(out: &Path, fps: f64, size: (u32, u32), quiet: bool) -> Result<Vec<Pa
     };
     super::render::run(&l, &stream, &args, &t.join(video))?;
     let dur = super::render::duration(&l, Some(&t.join("sample.wav")), fps, true)?;
-    let csv = super::trace::csv(&l, &stream, Clock::covering(dur, fps))?;
+    let csv = super::trace::csv(&l, &stream, Clock::checked(dur, fps)?)?;
     write("trace.csv", csv.as_bytes())?;
-    let plot_clock = Clock::covering(l.phones.end(), 200.0);
+    let plot_clock = Clock::checked(l.phones.end(), 200.0)?;
     super::plot::run(&l, &stream, plot_clock, &t.join("plot.png"))?;
     super::plot::run(&l, &stream, plot_clock, &t.join("plot.svg"))?;
     super::export::run(
         &l,
         &stream,
-        Clock::covering(l.phones.end(), 30.0),
+        Clock::checked(l.phones.end(), 30.0)?,
         &t.join("speech.glb"),
     )?;
 

@@ -140,7 +140,7 @@ pub fn run(l: &Loaded, stream: &Stream<'_>, args: &RenderArgs, out: &Path) -> Re
         crate::atomic::replaceable(out, &is_frame_name).map_err(|e| Error::at(out.display(), e))?;
     }
     let dur = duration(l, args.audio.as_deref(), args.fps, args.quiet)?;
-    let clock = Clock::covering(dur, args.fps);
+    let clock = Clock::checked(dur, args.fps)?;
     let opts = RenderOptions {
         width: args.size.0,
         height: args.size.1,
