@@ -96,3 +96,22 @@ fn export_reproduces_the_player_on_the_baked_mediapipe_face() {
     let d = scratch("export-mediapipe");
     check(&d, &baked.pack, &phones, 25.0);
 }
+
+#[test]
+fn export_reproduces_the_player_on_the_reference_head() {
+    // Six parts (skin, teeth, tongue, eyes): one primitive each in the file.
+    let head = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/head");
+    let src = visema_bake::load_mesh_file(&head.join("reference.glb")).unwrap();
+    let lm = std::fs::read(head.join("reference.landmarks.json")).unwrap();
+    let opts = visema_bake::BakeOptions {
+        landmarks: Some(
+            visema_bake::LandmarksFile::parse(&lm, "reference.landmarks.json").unwrap(),
+        ),
+        ..Default::default()
+    };
+    let baked = visema_bake::bake(&src, &opts).unwrap();
+    assert!(baked.pack.mesh.submeshes.len() >= 4);
+    let d = scratch("export-reference");
+    let tg = textgrid(&d);
+    check(&d, &baked.pack, &tg, 25.0);
+}
