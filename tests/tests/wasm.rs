@@ -1,9 +1,11 @@
 //! The wasm32 build of the runtime actually runs: builds `visema-wasm` for
-//! `wasm32-unknown-unknown` (profile `wasm`) and runs `player/wasm/smoke.mjs` in Node on the
-//! reference pack (streaming, deformation, error codes, memory reuse by the allocator).
+//! `wasm32-unknown-unknown` (dev profile: debug assertions and overflow checks on, and quick
+//! to build; the size figure comes from the `wasm` profile in `visema-bench`) and runs
+//! `player/wasm/smoke.mjs` in Node on the reference pack (streaming, deformation, error codes,
+//! memory reuse by the crate's allocator).
 //!
-//! Ignored by default because the build takes about a minute; run it with
-//! `cargo test -p visema-tests --test wasm -- --ignored`. Needs the wasm32 target and Node: if
+//! The first build of the wasm32 dependencies takes a minute or two; later runs are
+//! incremental. Needs the wasm32 target and Node: if
 //! the target is not installed it runs `rustup target add wasm32-unknown-unknown`, and if that
 //! fails (offline CI) or Node is missing it prints `skipped: <why>` and passes, so a machine
 //! without them is not reported as a broken runtime.
@@ -13,7 +15,6 @@ use std::process::Command;
 use visema_tests::{reference_bake, root, scratch, target_dir};
 
 #[test]
-#[ignore = "builds the wasm module (about a minute); run with --ignored"]
 fn wasm_module_plays_the_reference_head() {
     if let Err(why) = ensure_target() {
         println!("skipped: {why}");
@@ -30,15 +31,7 @@ fn wasm_module_plays_the_reference_head() {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let out = Command::new(cargo)
         .current_dir(root())
-        .args([
-            "build",
-            "--quiet",
-            "-p",
-            "visema-wasm",
-            "--lib",
-            "--profile",
-            "wasm",
-        ])
+        .args(["build", "--quiet", "-p", "visema-wasm", "--lib"])
         .args(["--target", "wasm32-unknown-unknown"])
         .env("CARGO_TARGET_DIR", &target)
         .output()
@@ -49,7 +42,7 @@ fn wasm_module_plays_the_reference_head() {
          `rustup target add wasm32-unknown-unknown`): {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let wasm = target.join("wasm32-unknown-unknown/wasm/visema_wasm.wasm");
+    let wasm = target.join("wasm32-unknown-unknown/debug/visema_wasm.wasm");
     let pack = dir.join("reference.vpk");
     std::fs::write(&pack, &reference_bake().bytes).expect("pack");
     let out = Command::new("node")
