@@ -13,7 +13,9 @@
 //! 3. **One reciprocal square root, no branch** for the normal: `n' = (n + w B n) / |…|`; the
 //!    length is never near 0 (a blend of a unit vector and its rotation by less than 90°).
 //!    `1 / sqrt` is exact IEEE arithmetic, so the result stays deterministic everywhere.
-//! 4. **Structure of arrays** for the jaw group (nearly every rig vertex on the reference
+//! 4. For jaw angles under about 20°, `1/sqrt` of the squared length (always within 0.05 of
+//!    1) by its Taylor polynomial, exact to f32 rounding: no `sqrt`, no division.
+//! 5. **Structure of arrays** for the jaw group (nearly every rig vertex on the reference
 //!    head), computed 64 lanes at a time into stack buffers (vectorised: `sqrtps`, `divps`)
 //!    and then scattered to the mesh indices.
 
@@ -125,6 +127,11 @@ impl ProposedRig {
         );
         let b = self.to_mesh * (rj - Mat3::IDENTITY) * self.to_mesh.transpose();
         let t = m(jaw.t);
+        // |n + w B n|² - 1 is at most the pack's normal tolerance (0.02, SPEC §8) plus
+        // w(1-w)·2(1 - cos θ) ≤ (1 - cos θ)/2. When that is under 0.05 (jaw under about 20°),
+        // 1/sqrt(1 + e) is its Taylor polynomial to e⁴, whose error (63/256 |e|⁵ < 8e-8) is
+        // below f32 rounding: plain multiply-adds, no sqrt or division, same bits everywhere.
+        let polynomial = 0.02 + 0.5 * (1.0 - jaw.cos) <= 0.05;
         let disp = |a: &[f32; 4]| a[0] * up + a[1] * lo + a[2] * kyz + a[3] * kx;
         for v in &self.lip {
             if let Some(p) = positions.get_mut(v.index as usize) {
@@ -181,7 +188,13 @@ impl ProposedRig {
                     let mx = n0 + wl * (bm[0] * n0 + bm[3] * n1 + bm[6] * n2);
                     let my = n1 + wl * (bm[1] * n0 + bm[4] * n1 + bm[7] * n2);
                     let mz = n2 + wl * (bm[2] * n0 + bm[5] * n1 + bm[8] * n2);
-                    let inv = 1.0 / (mx * mx + my * my + mz * mz).sqrt();
+                    let len2 = mx * mx + my * my + mz * mz;
+                    let inv = if polynomial {
+                        let e = len2 - 1.0;
+                        1.0 + e * (-0.5 + e * (0.375 + e * (-0.3125 + e * 0.2734375)))
+                    } else {
+                        1.0 / len2.sqrt()
+                    };
                     o3[l] = mx * inv;
                     o4[l] = my * inv;
                     o5[l] = mz * inv;
