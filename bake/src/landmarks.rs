@@ -152,10 +152,13 @@ impl Profile {
 }
 
 /// Walks from row `start` in direction `dir` (+1 up, -1 down) to the first ridge: the running
-/// maximum, ended when the profile falls 0.3 mm below it or after `cap` mm.
-fn first_ridge(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<usize> {
+/// maximum, ended when the profile falls 0.3 mm below it or after `cap` mm. The flag is true
+/// when the walk ended on a fall (a real ridge); false when it ran to the cap or the profile's
+/// end still climbing (no ridge: a tilted head or a retruded lip, see [`chord_peak`]).
+fn first_ridge(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<(usize, bool)> {
     let steps = (cap / PROFILE_STEP) as i64;
     let mut best: Option<(f32, usize)> = None;
+    let mut fell = false;
     for k in 0..=steps {
         let j = start as i64 + dir * k;
         if j < 0 || j as usize >= p.col.len() {
@@ -166,7 +169,10 @@ fn first_ridge(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<usize> {
         match best {
             None => best = Some((y, j)),
             Some((m, _)) if y > m => best = Some((y, j)),
-            Some((m, _)) if y < m - 0.3 => break,
+            Some((m, _)) if y < m - 0.3 => {
+                fell = true;
+                break;
+            }
             _ => {}
         }
     }
@@ -183,7 +189,29 @@ fn first_ridge(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<usize> {
     while top(b + 1) {
         b += 1;
     }
-    Some(((a + b) / 2) as usize)
+    Some((((a + b) / 2) as usize, fell))
+}
+
+/// The row between `ja` and `jb` (inclusive, either order) where the profile stands furthest
+/// in front of (`sign` +1) or behind (`sign` -1) the chord joining the profile at `ja` and
+/// `jb`, and that distance along y (mm, >= 0 in the asked direction). This is the lip's
+/// (or the subnasale's) most prominent point relative to its neighbours, which does not need
+/// the face to be upright: a head pitched back, or an upper lip behind the subnasale, has no
+/// local maximum of y on the lip, but the lip still bulges out of the chord.
+fn chord_peak(p: &Profile, ja: usize, jb: usize, sign: f32) -> Option<(usize, f32)> {
+    let (ja, jb) = (ja.min(jb), ja.max(jb));
+    let (ya, yb) = (p.y(ja)?, p.y(jb)?);
+    if jb <= ja + 1 {
+        return None;
+    }
+    let span = (jb - ja) as f32;
+    (ja + 1..jb)
+        .filter_map(|j| {
+            let t = (j - ja) as f32 / span;
+            p.y(j).map(|y| (sign * (y - (ya + t * (yb - ya))), j))
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0).then(b.1.cmp(&a.1)))
+        .map(|(d, j)| (j, d))
 }
 
 /// Walks from row `start` in direction `dir` to the first trough: the running minimum, ended
@@ -322,6 +350,21 @@ pub fn find(
     frame: &FrameChoice,
     lf: Option<&LandmarksFile>,
 ) -> Result<Found, BakeError> {
+    find_at(file, surface, frame, lf, None)
+}
+
+/// [`find`] with the midline forced to `x_mid` (mm, working coordinates) instead of the nose
+/// tip's x; the bake uses it to re-centre the profile between the traced mouth corners of a
+/// face turned or asymmetric enough that the nose tip is off the mouth's middle. Landmarks
+/// given in the file still decide the midline when both P1 and P3 are given.
+pub fn find_at(
+    file: &str,
+    surface: &Surface,
+    frame: &FrameChoice,
+    lf: Option<&LandmarksFile>,
+    x_mid: Option<f32>,
+) -> Result<Found, BakeError> {
+    let x_force = x_mid;
     let given = match lf {
         Some(lf) => file_points(file, lf, frame, surface)?,
         None => Default::default(),
@@ -359,6 +402,7 @@ pub fn find(
     }
     let x_mid = match (&g1, &g3) {
         (Some(a), Some(b)) => 0.5 * (a.point.x + b.point.x),
+        _ if x_force.is_some() => x_force.unwrap_or(xc),
         _ => match tip {
             Some(t) if (t.x - xc).abs() < 0.08 * ext.x => t.x,
             _ => xc,
@@ -394,47 +438,84 @@ pub fn find(
     let z_mouth = valley.z_center;
     // 4. P1 and P3.
     let cap_up = (0.6 * (tip.z - z_mouth)).clamp(3.0, 25.0);
+    // Without a real ridge above the mouth (the profile climbs all the way to the nose), the
+    // subnasale is the deepest point behind the chord from the mouth to the nose tip, and P1
+    // the upper lip's bulge out of the chord from the mouth to the subnasale.
+    let j_up = prof.row(valley.z_upper);
+    let chord_subnasale =
+        || chord_peak(&prof, j_up, prof.row(tip.z), -1.0).filter(|&(_, d)| d >= 0.5);
+    let mut z_subnasale_chord = None;
     let p1 = match g1 {
         Some(p) => p,
         None => {
-            let j = first_ridge(&prof, prof.row(valley.z_upper), 1, cap_up)
+            let (j, fell) = first_ridge(&prof, j_up, 1, cap_up)
                 .ok_or_else(|| refuse(file, "p1", "no upper lip above the mouth line"))?;
-            Landmark {
-                name: "p1",
-                point: Vec3::new(x_mid, prof.y(j).unwrap_or(valley.front), prof.z(j)),
-                method: "detected: first ridge of the sagittal profile above the mouth line"
-                    .to_string(),
+            if fell {
+                Landmark {
+                    name: "p1",
+                    point: Vec3::new(x_mid, prof.y(j).unwrap_or(valley.front), prof.z(j)),
+                    method: "detected: first ridge of the sagittal profile above the mouth line"
+                        .to_string(),
+                }
+            } else {
+                let (j_sn, _) = chord_subnasale().ok_or_else(|| {
+                    refuse(
+                        file,
+                        "p1",
+                        "no upper lip between the mouth line and the nose",
+                    )
+                })?;
+                z_subnasale_chord = Some(prof.z(j_sn));
+                let (j, _) = chord_peak(&prof, j_up, j_sn, 1.0)
+                    .filter(|&(_, d)| d >= 0.3)
+                    .ok_or_else(|| refuse(file, "p1", "the upper lip does not bulge"))?;
+                Landmark {
+                    name: "p1",
+                    point: Vec3::new(x_mid, prof.y(j).unwrap_or(valley.front), prof.z(j)),
+                    method: "detected: upper lip's bulge out of the chord from the mouth line to the subnasale (no ridge: tilted head or retruded lip)"
+                        .to_string(),
+                }
             }
         }
     };
+    let j_dn = prof.row(valley.z_lower);
     let p3 = match g3 {
         Some(p) => p,
         None => {
-            let j = first_ridge(&prof, prof.row(valley.z_lower), -1, 25.0)
+            let (j, fell) = first_ridge(&prof, j_dn, -1, 25.0)
                 .ok_or_else(|| refuse(file, "p3", "no lower lip below the mouth line"))?;
+            let j = if fell {
+                Some((
+                    j,
+                    "first ridge of the sagittal profile below the mouth line",
+                ))
+            } else {
+                chord_peak(&prof, j_dn, prof.row(valley.z_lower - 25.0), 1.0)
+                    .filter(|&(_, d)| d >= 0.3)
+                    .map(|(j, _)| {
+                        (
+                            j,
+                            "lower lip's bulge out of the chord from the mouth line to 25 mm below (no ridge)",
+                        )
+                    })
+            };
+            let (j, how) = j.ok_or_else(|| refuse(file, "p3", "the lower lip does not bulge"))?;
             Landmark {
                 name: "p3",
                 point: Vec3::new(x_mid, prof.y(j).unwrap_or(valley.front), prof.z(j)),
-                method: "detected: first ridge of the sagittal profile below the mouth line"
-                    .to_string(),
+                method: format!("detected: {how}"),
             }
         }
     };
     // Subnasale and sulcus (sizes of the regions).
-    let deepest = |a: f32, b: f32| -> Option<f32> {
-        let (ja, jb) = (prof.row(a.min(b)), prof.row(a.max(b)));
-        (ja..=jb)
-            .filter_map(|j| prof.y(j).map(|y| (y, j)))
-            .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)))
-            .map(|(_, j)| prof.z(j))
-    };
-    let _ = &deepest;
-    let z_subnasale = first_trough(
-        &prof,
-        prof.row(p1.point.z),
-        1,
-        (tip.z - p1.point.z).max(0.0),
-    );
+    let z_subnasale = z_subnasale_chord.or_else(|| {
+        first_trough(
+            &prof,
+            prof.row(p1.point.z),
+            1,
+            (tip.z - p1.point.z).max(0.0),
+        )
+    });
     // 5. P4: from the sulcus down, the lowest-forward point of the chin, not past where the
     // profile falls 30 mm behind the lower lip (under the chin, towards the neck).
     let z_sulcus = first_trough(&prof, prof.row(p3.point.z), -1, 40.0);

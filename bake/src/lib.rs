@@ -189,6 +189,54 @@ fn check_plausible(
     }
 }
 
+/// Lateral offset (mm) between the profile's midline and the middle of the traced corners
+/// above which the landmarks are found again on the mouth's middle.
+pub const RECENTRE_MM: f32 = 1.5;
+
+/// Finds the landmarks and the mouth line again on the middle of the traced corners when it
+/// is more than [`RECENTRE_MM`] off the first midline (and neither the landmarks file nor
+/// anything else fixes the midline); keeps the first result when the second is not plausible.
+fn recentre(
+    file: &str,
+    surface: &surface::Surface,
+    fc: &frame::FrameChoice,
+    opts: &BakeOptions,
+    found: landmarks::Found,
+    line: mouthline::MouthLine,
+) -> (landmarks::Found, mouthline::MouthLine) {
+    let fixed = opts
+        .landmarks
+        .as_ref()
+        .is_some_and(|l| (l.p1.is_some() && l.p3.is_some()) || l.p2.is_some());
+    let c = 0.5 * (line.left().x + line.right().x);
+    if fixed || (c - found.midline.x_mid).abs() <= RECENTRE_MM {
+        return (found, line);
+    }
+    let again = landmarks::find_at(file, surface, fc, opts.landmarks.as_ref(), Some(c))
+        .ok()
+        .and_then(|f| {
+            let l = mouthline::trace(surface, &f.seed()).ok()?;
+            check_plausible(file, fc, &f, &l).ok()?;
+            Some((f, l))
+        });
+    match again {
+        Some((mut f, mut l)) => {
+            let note = format!(
+                "the midline was moved {:.1} mm from the nose tip to the middle of the mouth corners",
+                c - found.midline.x_mid
+            );
+            for lm in [&mut f.p1, &mut f.p3, &mut f.p4] {
+                if lm.method.starts_with("detected") {
+                    lm.method.push_str(" (on the mouth's middle)");
+                }
+            }
+            l.warnings.push(note);
+            (f, l)
+        }
+        None => (found, line),
+    }
+}
+
 /// Bakes a loaded mesh, calling `progress` with one line before each long stage.
 pub fn bake_with_progress(
     src: &SourceMesh,
@@ -336,8 +384,11 @@ pub fn bake_with_progress(
         file: file.to_string(),
         reason: format!("{reason}; check --up/--forward, or give p1, p2, p3 in a landmarks file"),
     })?;
-    warnings.extend(line.warnings.iter().cloned());
     check_plausible(file, &fc, &found, &line)?;
+    // A turned or asymmetric face has its nose tip off the mouth's middle: profile again
+    // halfway between the traced corners, and keep that when it is a plausible mouth too.
+    let (found, line) = recentre(file, &surface, &fc, opts, found, line);
+    warnings.extend(line.warnings.iter().cloned());
     timer.lap("mouthline");
 
     progress("welding and linking the mesh");
