@@ -6,7 +6,9 @@
 //!   right-handed and the rotation is proper.
 //! * Unit: glTF is metres by specification. An OBJ's unit is inferred from the head's height
 //!   along the up axis: of metre, decimetre, centimetre and millimetre, the one that makes the
-//!   height closest (in ratio) to 230 mm, a typical head-and-neck height. A user unit overrides.
+//!   height closest (in ratio) to 230 mm, a typical head-and-neck height; micrometres (the
+//!   Basel Face Model and the face templates derived from it) only when even millimetres would
+//!   make the head taller than 10 m. A user unit overrides.
 //!
 //! The bake works in *working coordinates*: head axes and millimetres, relative to the skin's
 //! bounding-box centre; the final origin (the mouth centre) is set once the mouth is found.
@@ -27,6 +29,8 @@ pub enum Unit {
     Cm,
     /// Millimetre.
     Mm,
+    /// Micrometre (0.001 mm), the unit of the Basel Face Model and templates built on it.
+    Um,
 }
 
 impl Unit {
@@ -37,6 +41,7 @@ impl Unit {
             Unit::Dm => 100.0,
             Unit::Cm => 10.0,
             Unit::Mm => 1.0,
+            Unit::Um => 0.001,
         }
     }
 
@@ -47,16 +52,19 @@ impl Unit {
             Unit::Dm => "dm",
             Unit::Cm => "cm",
             Unit::Mm => "mm",
+            Unit::Um => "um",
         }
     }
 
-    /// Parses `m`, `dm`, `cm`, `mm` (also `metre(s)`, `meter(s)`...).
+    /// Parses `m`, `dm`, `cm`, `mm`, `um` (also `µm`, `metre(s)`, `meter(s)`...).
     pub fn parse(s: &str) -> Option<Unit> {
         match s.trim().to_ascii_lowercase().as_str() {
             "m" | "meter" | "meters" | "metre" | "metres" => Some(Unit::M),
             "dm" | "decimeter" | "decimeters" | "decimetre" | "decimetres" => Some(Unit::Dm),
             "cm" | "centimeter" | "centimeters" | "centimetre" | "centimetres" => Some(Unit::Cm),
             "mm" | "millimeter" | "millimeters" | "millimetre" | "millimetres" => Some(Unit::Mm),
+            "um" | "µm" | "micrometer" | "micrometers" | "micrometre" | "micrometres"
+            | "micron" | "microns" => Some(Unit::Um),
             _ => None,
         }
     }
@@ -215,6 +223,13 @@ pub fn choose(
                     ra.total_cmp(&rb)
                 })
                 .unwrap_or(Unit::M);
+            // Only a head over 10 m tall in millimetres is read as micrometres, so no
+            // millimetre head (however large a bust) changes unit.
+            let best = if best == Unit::Mm && height > 10_000.0 {
+                Unit::Um
+            } else {
+                best
+            };
             (best, true)
         }
     };
@@ -268,6 +283,7 @@ mod tests {
             (2.3, Unit::Dm),
             (23.0, Unit::Cm),
             (230.0, Unit::Mm),
+            (230_000.0, Unit::Um),
         ] {
             let pts = [[0.0, 0.0, 0.0], [0.7 * scale, scale, 0.8 * scale]];
             let f = choose("t", &pts, &[0, 1], false, None, None, None).unwrap();

@@ -52,7 +52,7 @@ pub struct LandmarksFile {
     pub p4: Option<[f64; 3]>,
     /// Centre of the temporomandibular joint.
     pub tmj: Option<[f64; 3]>,
-    /// Unit of the coordinates (`m`, `dm`, `cm`, `mm`).
+    /// Unit of the coordinates (`m`, `dm`, `cm`, `mm`, `um`).
     pub unit: Option<String>,
 }
 
@@ -80,7 +80,7 @@ impl LandmarksFile {
         {
             return Err(BakeError::LandmarksFile {
                 file: file.to_string(),
-                reason: format!("unknown unit {u:?} (use m, dm, cm or mm)"),
+                reason: format!("unknown unit {u:?} (use m, dm, cm, mm or um)"),
             });
         }
         Ok(lf)

@@ -40,6 +40,7 @@
 //! Cost: O(n log n) in the vertex and triangle count (BVH build, weld sort, Dijkstra over the
 //! mouth's neighbourhood), plus a fixed number of ray casts (about 2e5).
 
+pub mod contour;
 pub mod error;
 pub mod frame;
 pub mod headgen;
@@ -237,6 +238,87 @@ fn recentre(
     }
 }
 
+/// Replaces the traced line by the medial line of the mouth hole when the mouth is a hole and
+/// its contour agrees with the trace (module [`contour`]); returns the line used and how it was
+/// found (`frontal trace` or `hole medial line (CDT)`).
+#[allow(clippy::too_many_arguments)]
+fn hole_line(
+    file: &str,
+    fc: &frame::FrameChoice,
+    found: &landmarks::Found,
+    topo: &topology::Topology,
+    indices: &[u32],
+    skin_tris: &[u32],
+    line: mouthline::MouthLine,
+    surface: &surface::Surface,
+    warnings: &mut Vec<String>,
+) -> (mouthline::MouthLine, String) {
+    let traced = "frontal trace".to_string();
+    let z_mid = line.z_at(line.x_mid);
+    let lip = (found.p1.point.z - z_mid)
+        .max(z_mid - found.p3.point.z)
+        .max(1.0);
+    let seed = contour::HoleSeed {
+        x_mid: line.x_mid,
+        z_mid,
+        lip,
+    };
+    let Some(c) = contour::find(topo, indices, skin_tris, &seed) else {
+        return (line, traced);
+    };
+    let (w_hole, w_trace) = (c.right.x - c.left.x, 2.0 * line.half_width);
+    let z_hole = mouthline::interp_pairs(&c.medial, line.x_mid);
+    if !(0.6 * w_trace..=1.6 * w_trace).contains(&w_hole) || (z_hole - z_mid).abs() > 1.5 * lip {
+        warnings.push(format!(
+            "a hole {w_hole:.0} mm wide near the mouth does not match the traced mouth line ({w_trace:.0} mm): kept the trace"
+        ));
+        return (line, traced);
+    }
+    let (l, r) = (line.left(), line.right());
+    let y_of = |x: f32| -> f32 {
+        if x < l.x {
+            let t = ((l.x - x) / (l.x - c.left.x).max(1e-3)).clamp(0.0, 1.0);
+            l.y + t * (c.left.y.max(l.y - 0.25 * w_trace) - l.y)
+        } else if x > r.x {
+            let t = ((x - r.x) / (c.right.x - r.x).max(1e-3)).clamp(0.0, 1.0);
+            r.y + t * (c.right.y.max(r.y - 0.25 * w_trace) - r.y)
+        } else {
+            line.y_at(x)
+        }
+    };
+    let points: Vec<mouthline::LinePoint> = c
+        .medial
+        .iter()
+        .zip(&c.gap)
+        .map(|(&(x, z), &g)| mouthline::LinePoint {
+            x,
+            z,
+            y: y_of(x),
+            prominence: line.prominence_at(x),
+            gap: g,
+        })
+        .collect();
+    let hl = line.x_mid - c.left.x;
+    let hr = c.right.x - line.x_mid;
+    let mut hw = Vec::new();
+    if (hl - hr).abs() > 0.2 * hl.max(hr) {
+        hw.push(format!(
+            "mouth corners are asymmetric ({hl:.1} mm left, {hr:.1} mm right of the midline)"
+        ));
+    }
+    let hole = mouthline::MouthLine::from_points(points, line.x_mid, 0.5 * (hl + hr), hw);
+    if check_plausible(file, fc, found, &hole).is_err() {
+        return (line, traced);
+    }
+    let _ = surface;
+    warnings.extend(hole.warnings.iter().cloned());
+    warnings.push(format!(
+        "the mouth is a hole in the skin ({} boundary vertices): its medial line ({} CDT edges across it) is the mouth line",
+        c.loop_len, c.cdt_edges
+    ));
+    (hole, "hole medial line (CDT)".to_string())
+}
+
 /// Bakes a loaded mesh, calling `progress` with one line before each long stage.
 pub fn bake_with_progress(
     src: &SourceMesh,
@@ -394,6 +476,20 @@ pub fn bake_with_progress(
     progress("welding and linking the mesh");
     let topo = topology::Topology::build(&work, &src.indices, &skin_tris);
     timer.lap("topology");
+    // A mouth that is a hole in the skin: its medial line (spade CDT in the frontal plane)
+    // replaces the frontal trace, whose crease may sit off the hole behind it.
+    let (line, contour_method) = hole_line(
+        file,
+        &fc,
+        &found,
+        &topo,
+        &src.indices,
+        &skin_tris,
+        line,
+        &surface,
+        &mut warnings,
+    );
+    timer.lap("contour");
     let seam_eps = 0.1 * (found.p1.point.z - found.p3.point.z).abs().max(1.0) / 2.0;
     let lip_h = (found.p1.point.z - line.z_at(line.x_mid))
         .min(line.z_at(line.x_mid) - found.p3.point.z)
@@ -806,6 +902,7 @@ pub fn bake_with_progress(
         },
         mouth: report::MouthReport {
             kind: cut.kind.name().to_string(),
+            contour: contour_method,
             line_length_mm: line.length_mm,
             width_mm: head_pack.rig.mouth_width_mm,
             line_head_mm: line_pts,

@@ -31,7 +31,7 @@ struct Cli {
     /// Write a JSON report (counts, landmarks, mouth line, timings, warnings).
     #[arg(long, value_name = "REPORT.json")]
     report: Option<PathBuf>,
-    /// Mesh unit: m, dm, cm or mm (default: metres for glTF, inferred from the size for OBJ).
+    /// Mesh unit: m, dm, cm, mm or um (default: metres for glTF, inferred from the size for OBJ).
     #[arg(long, value_name = "UNIT")]
     unit: Option<String>,
     /// Mesh up axis: +x, -x, +y, -y, +z, -z (default +y).
@@ -74,7 +74,7 @@ fn options(cli: &Cli) -> Result<BakeOptions, BakeError> {
     if let Some(u) = &cli.unit {
         opts.unit =
             Some(Unit::parse(u).ok_or_else(|| {
-                option_err(&cli.mesh, format!("--unit {u:?}: use m, dm, cm or mm"))
+                option_err(&cli.mesh, format!("--unit {u:?}: use m, dm, cm, mm or um"))
             })?);
     }
     for (flag, val, slot) in [

@@ -231,6 +231,31 @@ impl MouthLine {
         f(a) + t * (f(b) - f(a))
     }
 
+    /// Valley prominence at `x` (clamped), mm.
+    pub fn prominence_at(&self, x: f32) -> f32 {
+        self.interp(x, |p| p.prominence)
+    }
+
+    /// A line from its points (left to right), computing its 3D length.
+    pub fn from_points(
+        points: Vec<LinePoint>,
+        x_mid: f32,
+        half_width: f32,
+        warnings: Vec<String>,
+    ) -> MouthLine {
+        let length_mm = points
+            .windows(2)
+            .map(|w| Vec3::new(w[1].x - w[0].x, w[1].y - w[0].y, w[1].z - w[0].z).length())
+            .sum();
+        MouthLine {
+            points,
+            x_mid,
+            half_width,
+            length_mm,
+            warnings,
+        }
+    }
+
     /// Left (-x) end.
     pub fn left(&self) -> LinePoint {
         self.points.first().copied().unwrap_or(LinePoint {
@@ -330,6 +355,30 @@ pub fn trace(surface: &Surface, seed: &TraceSeed) -> Result<MouthLine, String> {
         length_mm,
         warnings,
     })
+}
+
+/// Linear interpolation of `(x, value)` pairs sorted by x at `x` (clamped to the ends; 0 when
+/// empty).
+pub fn interp_pairs(pairs: &[(f32, f32)], x: f32) -> f32 {
+    let (Some(first), Some(last)) = (pairs.first(), pairs.last()) else {
+        return 0.0;
+    };
+    if x <= first.0 {
+        return first.1;
+    }
+    if x >= last.0 {
+        return last.1;
+    }
+    let k = pairs
+        .partition_point(|p| p.0 <= x)
+        .clamp(1, pairs.len() - 1);
+    let (a, b) = (pairs[k - 1], pairs[k]);
+    let t = if b.0 > a.0 {
+        (x - a.0) / (b.0 - a.0)
+    } else {
+        0.0
+    };
+    a.1 + t * (b.1 - a.1)
 }
 
 /// Depth behind the line's front that the cut reaches, as a fraction of the mouth width.

@@ -71,6 +71,9 @@ pub struct Landmarks {
 pub struct MouthReport {
     /// `gap` (slit, hole, cavity), `filled` (joining triangles) or `seam` (shared vertices).
     pub kind: String,
+    /// How the line was found: `frontal trace` (valleys of a frontal depth grid) or
+    /// `hole medial line (CDT)` (the mouth is a hole in the skin; see `contour`).
+    pub contour: String,
     /// 3D length of the mouth line, corner to corner, mm.
     pub line_length_mm: f32,
     /// Corner-to-corner distance, mm.
