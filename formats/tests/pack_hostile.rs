@@ -85,21 +85,11 @@ fn huge_counts_in_small_files_are_errors_not_allocations() {
         "{e}"
     );
 
-    // Vertex count (with the index width it calls for): the positions section is far too short.
+    // Vertex count: the positions section is far too short.
     let (_, mesh, _) = entry(&b, b"MESH");
     let (_, vpos, vpos_len) = entry(&b, b"VPOS");
     let mut t = b.clone();
     put_u32(&mut t, mesh, u32::MAX);
-    let e = read_sealed(t.clone());
-    assert_eq!((e.section, e.offset), (Section::Mesh, mesh + 8), "{e}");
-    assert!(matches!(
-        e.kind,
-        K::IndexWidth {
-            width: 2,
-            vertices: u32::MAX
-        }
-    ));
-    t[mesh + 8] = 4;
     let e = read_sealed(t);
     assert_eq!((e.section, e.offset), (Section::Positions, vpos));
     assert_eq!(
@@ -283,15 +273,53 @@ fn section_checksum_mismatch_names_the_section() {
     assert_eq!(bad, [Section::Rig]);
 }
 
+/// Offsets (absolute) of the rig records and their flags, parsed as SPEC.md §5.8 says.
+fn rig_records(b: &[u8], rig: usize, n: usize) -> Vec<(usize, u8)> {
+    let mut at = rig + 96;
+    let mut out = Vec::new();
+    for _ in 0..n {
+        let start = at;
+        let mut head = 0u64;
+        let mut k = 0;
+        loop {
+            let byte = b[at];
+            at += 1;
+            head |= ((byte & 0x7F) as u64) << (7 * k);
+            k += 1;
+            if byte & 0x80 == 0 {
+                break;
+            }
+        }
+        let flags = (head & 31) as u8;
+        at += 2 * flags.count_ones() as usize;
+        out.push((start, flags));
+    }
+    assert_eq!(
+        at,
+        rig + entry(b, b"RIG_").2,
+        "the records fill the section"
+    );
+    out
+}
+
 #[test]
 fn rig_content_errors() {
     let (p, b) = good();
     let n = p.mesh.positions.len();
     let (_, rig, _) = entry(&b, b"RIG_");
-    let rec = |k: usize| rig + 96 + 16 * k;
-    // Out of range, with the message format the CLI shows.
+    let recs = rig_records(&b, rig, p.rig.vertices.len());
+    let rec = |k: usize| recs[k].0;
+    // Out of range: the first record's head becomes a gap of 70000 (3-byte varint) with the jaw
+    // flag; the reader stops there.
+    let head = (70_000u64 << 5) | 8;
     let mut t = b.clone();
-    put_u32(&mut t, rec(0), 70_000);
+    t[rec(0)..rec(0) + 5].copy_from_slice(&[
+        (head as u8 & 0x7F) | 0x80,
+        ((head >> 7) as u8 & 0x7F) | 0x80,
+        ((head >> 14) as u8 & 0x7F) | 0x80,
+        (head >> 21) as u8,
+        1,
+    ]);
     let e = read_sealed(t);
     assert_eq!((e.section, e.offset), (Section::Rig, rec(0)));
     assert_eq!(
@@ -301,45 +329,53 @@ fn rig_content_errors() {
             rec(0)
         )
     );
-    // Not increasing.
+    // An over-long varint (a trailing zero group).
     let mut t = b.clone();
-    let first = p.rig.vertices[0].index;
-    put_u32(&mut t, rec(1), first);
+    t[rec(0)] |= 0x80;
+    t[rec(0) + 1] = 0;
     let e = read_sealed(t);
-    assert_eq!(e.offset, rec(1));
-    assert_eq!(
-        e.kind,
-        K::Invalid(Invalid::RigNotIncreasing {
-            entry: 1,
-            index: first,
-            previous: first
-        })
-    );
-    // Both lips.
-    let k = p.rig.vertices.iter().position(|v| v.upper > 0.0).unwrap();
+    assert_eq!(e.offset, rec(0));
+    assert!(matches!(e.kind, K::BadEncoding { .. }), "{e}");
+    // Both lips: add the lower flag to a record with the upper one.
+    let k = recs
+        .iter()
+        .position(|r| r.1 & 1 != 0 && b[r.0] & 0x80 == 0)
+        .unwrap();
     let mut t = b.clone();
-    t[rec(k) + 6..rec(k) + 8].copy_from_slice(&100u16.to_le_bytes());
+    t[rec(k)] |= 2;
     let e = read_sealed(t);
     assert_eq!(
         (e.offset, e.kind),
         (
-            rec(k) + 4,
+            rec(k),
             K::Invalid(Invalid::RigBothLips {
                 entry: k,
                 index: p.rig.vertices[k].index
             })
         )
     );
-    // side = -32768 is outside the snorm16 range.
+    // A flagged field stored as zero is not canonical; side = -32768 is outside snorm16.
+    let k = recs
+        .iter()
+        .position(|r| r.1 == 8 + 4 + 16 && b[r.0] & 0x80 == 0)
+        .unwrap();
     let mut t = b.clone();
-    t[rec(2) + 12..rec(2) + 14].copy_from_slice(&i16::MIN.to_le_bytes());
+    t[rec(k) + 1..rec(k) + 3].fill(0);
     let e = read_sealed(t);
-    assert_eq!(e.offset, rec(2) + 12);
-    assert!(matches!(e.kind, K::QuantOutOfRange { .. }));
-    // Record padding.
+    assert_eq!(e.offset, rec(k) + 1);
+    assert!(matches!(e.kind, K::BadEncoding { .. }), "{e}");
     let mut t = b.clone();
-    t[rec(3) + 15] = 9;
-    assert_eq!(read_sealed(t).offset, rec(3) + 15);
+    t[rec(k) + 5..rec(k) + 7].copy_from_slice(&i16::MIN.to_le_bytes());
+    let e = read_sealed(t);
+    assert_eq!(e.offset, rec(k) + 5);
+    assert!(matches!(e.kind, K::QuantOutOfRange { .. }));
+    // Reserved flag bits do not exist: a record count larger than the records is a length error.
+    let mut t = b.clone();
+    put_u32(&mut t, rig + 80, p.rig.vertices.len() as u32 + 1);
+    assert!(matches!(
+        read_sealed(t).kind,
+        K::Truncated { .. } | K::Length { .. }
+    ));
     // Landmarks.
     let mut t = b.clone();
     put_u32(&mut t, rig + 72, n as u32);
@@ -421,25 +457,18 @@ fn mesh_content_errors() {
             }
         )
     );
-    // Index width that does not match the vertex count.
+    // An index coding v1 does not define.
     let mut t = b.clone();
     t[mesh + 8] = 4;
-    assert!(matches!(
-        read_sealed(t).kind,
-        K::IndexWidth { width: 4, .. }
-    ));
-    // Normal component -32768; a normal far from unit length.
-    let mut t = b.clone();
-    t[nrm + 6 * 5 + 2..nrm + 6 * 5 + 4].copy_from_slice(&i16::MIN.to_le_bytes());
-    assert_eq!(read_sealed(t).offset, nrm + 6 * 5 + 2);
-    let mut t = b.clone();
-    t[nrm + 6 * 7..nrm + 6 * 8].fill(0);
     let e = read_sealed(t);
-    assert_eq!(e.offset, nrm + 6 * 7);
-    assert!(matches!(
-        e.kind,
-        K::Invalid(Invalid::NormalNotUnit { vertex: 7, .. })
-    ));
+    assert_eq!(e.offset, mesh + 8);
+    assert!(matches!(e.kind, K::BadEncoding { value: 4, .. }), "{e}");
+    // Octahedral normal code -32768 (every other code pair decodes to a unit normal).
+    let mut t = b.clone();
+    t[nrm + 4 * 5 + 2..nrm + 4 * 5 + 4].copy_from_slice(&i16::MIN.to_le_bytes());
+    let e = read_sealed(t);
+    assert_eq!(e.offset, nrm + 4 * 5 + 2);
+    assert!(matches!(e.kind, K::QuantOutOfRange { .. }), "{e}");
     // Non-finite UV.
     let mut t = b.clone();
     t[uv + 8 * 3 + 4..uv + 8 * 3 + 8].copy_from_slice(&f32::INFINITY.to_le_bytes());
@@ -449,18 +478,31 @@ fn mesh_content_errors() {
     );
     // An index of the skin pointing into the teeth sub-mesh.
     let teeth = p.mesh.submeshes[1].first_vertex;
+    // The first byte codes indices 0 and 1: make index 0 an escape to `teeth` (anchor 0,
+    // zigzag(teeth) = 2 × teeth as a 2-byte varint) and index 1 "new".
+    assert!((64..8192).contains(&teeth));
+    let z = 2 * teeth;
     let mut t = b.clone();
-    t[idx + 2 * 4..idx + 2 * 5].copy_from_slice(&(teeth as u16).to_le_bytes());
+    t[idx..idx + 3].copy_from_slice(&[0x0F, (z as u8 & 0x7F) | 0x80, (z >> 7) as u8]);
     let e = read_sealed(t);
-    assert_eq!(e.offset, idx + 2 * 4);
-    assert!(matches!(
-        e.kind,
-        K::Invalid(Invalid::IndexOutOfSubMesh {
-            position: 4,
-            submesh: 0,
-            ..
-        })
-    ));
+    assert_eq!(e.offset, idx);
+    assert!(
+        matches!(
+            e.kind,
+            K::Invalid(Invalid::IndexOutOfSubMesh {
+                position: 0,
+                submesh: 0,
+                ..
+            })
+        ),
+        "{e}"
+    );
+    // A FIFO slot that nothing has filled yet (the first code of the sub-mesh).
+    let mut t = b.clone();
+    t[idx] = 0x03;
+    let e = read_sealed(t);
+    assert_eq!(e.offset, idx);
+    assert!(matches!(e.kind, K::BadEncoding { value: 3, .. }), "{e}");
     // Sub-mesh coverage: the second sub-mesh starts one vertex late.
     let rec1 = sub + 8 + 24;
     let mut t = b.clone();

@@ -6,7 +6,8 @@ mod pack_support;
 
 use pack_support::{mediapipe_pack, sample_pack};
 use visema_formats::pack::{
-    self, FACTOR_ERROR, HeadPack, NORMAL_ERROR, PackView, Role, SIDE_ERROR, Section, SubMesh,
+    self, FACTOR_ERROR, HeadPack, NORMAL_ANGLE_ERROR, NORMAL_ERROR, PackView, Role, SIDE_ERROR,
+    Section, SubMesh,
 };
 
 /// Asserts that `got` is `want` up to the quantization bounds of SPEC.md, and exactly equal
@@ -35,6 +36,20 @@ fn assert_within_bounds(want: &HeadPack, got: &HeadPack) {
         for k in 0..3 {
             assert!((a[k] - b[k]).abs() <= NORMAL_ERROR, "{a:?} vs {b:?}");
         }
+        // Angle between the source (unit) normal and the stored one.
+        let dot: f32 = (0..3).map(|k| a[k] * b[k]).sum();
+        let cross = [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ];
+        let angle = (cross[0] * cross[0] + cross[1] * cross[1] + cross[2] * cross[2])
+            .sqrt()
+            .atan2(dot);
+        assert!(
+            angle <= NORMAL_ANGLE_ERROR + 1e-6,
+            "{a:?} vs {b:?}: {angle} rad"
+        );
     }
     assert_eq!(want.mesh.uvs, got.mesh.uvs, "uvs are stored exactly");
     assert_eq!(want.mesh.indices, got.mesh.indices);
@@ -171,11 +186,11 @@ fn index_width_follows_vertex_count() {
             index_count: 6,
         });
         let bytes = round_trip(&p);
+        // The summary reports the GPU index width the vertex count calls for; the stored code
+        // takes under a byte per index of the grid whatever the width (raw u16 would take 2).
         let view = PackView::open(&bytes).unwrap();
-        assert_eq!(
-            view.info(Section::Indices).unwrap().length,
-            p.mesh.indices.len() * width
-        );
+        let stored = view.info(Section::Indices).unwrap().length;
+        assert!(stored < p.mesh.indices.len(), "{stored} bytes");
         assert_eq!(pack::summary(&bytes).unwrap().index_width as usize, width);
     }
 }

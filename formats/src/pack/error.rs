@@ -512,6 +512,16 @@ pub enum PackErrorKind {
         /// The value found.
         value: i64,
     },
+    /// A variable-length code (`INDX` index stream, `RIG_` records) is malformed: a varint that
+    /// is truncated, over-long or too large, a code that refers to nothing, a non-canonical
+    /// record, or an index coding other than v1's.
+    #[error("bad encoding: {what} ({value})")]
+    BadEncoding {
+        /// What is wrong.
+        what: &'static str,
+        /// The offending value.
+        value: u64,
+    },
     /// A sub-mesh role byte is not a defined role.
     #[error("unknown sub-mesh role {value}")]
     BadRole {

@@ -22,8 +22,8 @@ pub const FLAG_CRITICAL: u32 = 1;
 pub const MESH_LEN: usize = 48;
 /// Bytes per vertex in `VPOS` (3 × u16).
 pub const POSITION_STRIDE: usize = 6;
-/// Bytes per vertex in `VNRM` (3 × i16).
-pub const NORMAL_STRIDE: usize = 6;
+/// Bytes per vertex in `VNRM` (2 × i16, octahedral).
+pub const NORMAL_STRIDE: usize = 4;
 /// Bytes per vertex in `VTEX` (2 × f32).
 pub const UV_STRIDE: usize = 8;
 /// Fixed part of `SUBM` (count + reserved).
@@ -34,12 +34,14 @@ pub const SUBMESH_RECORD_LEN: usize = 24;
 pub const FRAME_LEN: usize = 52;
 /// Fixed part of `RIG_`.
 pub const RIG_HEADER_LEN: usize = 96;
-/// One `RIG_` vertex record.
-pub const RIG_RECORD_LEN: usize = 16;
 /// Fixed part of `META`.
 pub const META_HEADER_LEN: usize = 40;
 
-/// Vertex counts up to this use 16-bit indices; above it, 32-bit.
+/// The only index coding of v1 (`MESH` byte 8): the nibble code of SPEC.md §5.5.
+pub const INDEX_CODING_NIBBLE: u8 = 1;
+
+/// Vertex counts up to this fit 16-bit GPU indices (what [`super::PackSummary::index_width`]
+/// reports); above it, 32-bit.
 pub const MAX_U16_INDEXED_VERTICES: u32 = 65_536;
 
 /// `n` rounded up to a multiple of [`ALIGN`], `None` on overflow.

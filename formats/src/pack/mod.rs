@@ -12,6 +12,7 @@
 //! Units and frames are those of [`HeadPack`]: the mesh in the mesh frame and its own unit, the
 //! rig in the head frame in millimetres.
 
+mod codec;
 mod crc;
 mod error;
 mod layout;
@@ -47,8 +48,11 @@ pub fn position_error_bound(mesh: &Mesh) -> [f32; 3] {
     ]
 }
 
-/// Largest error of a decoded normal component (normals are stored as 3 × snorm16).
-pub const NORMAL_ERROR: f32 = quant::SNORM16_ERROR;
+/// Largest angle (radians) between a unit normal and the normal the pack stores for it
+/// (octahedral 2 × snorm16, SPEC.md "Normals"): 7e-5 rad, about 0.004 degrees.
+pub const NORMAL_ANGLE_ERROR: f32 = quant::OCT_ANGLE_ERROR;
+/// Largest error of a decoded normal component for a unit input normal (bounded by the angle).
+pub const NORMAL_ERROR: f32 = quant::OCT_ANGLE_ERROR;
 /// Largest error of a decoded rig factor in [0, 1] (upper, lower, corner, jaw; unorm16).
 pub const FACTOR_ERROR: f32 = quant::UNORM16_ERROR;
 /// Largest error of a decoded rig side in [-1, 1] (snorm16).

@@ -59,6 +59,78 @@ pub fn decode_snorm16(q: i16) -> f32 {
     q as f32 / 32767.0
 }
 
+/// Largest magnitude of an octahedral normal code (2 × snorm16; -32768 is not allowed).
+pub const OCT_MAX: i16 = i16::MAX;
+
+/// -1 if the sign bit of `v` is set (-0.0 included), else +1.
+fn sign_nonneg(v: f64) -> f64 {
+    if v.is_sign_negative() { -1.0 } else { 1.0 }
+}
+
+/// Encodes a (unit, non-zero) normal as two octahedral `snorm16` codes (SPEC.md "Normals"):
+/// project onto the octahedron `|x| + |y| + |z| = 1`, fold the lower half (`z < 0`) over the
+/// diagonals, quantize both coordinates with [`encode_snorm16`]'s rule. Computed in binary64.
+pub fn encode_octahedral(n: [f32; 3]) -> [i16; 2] {
+    let [x, y, z] = n.map(f64::from);
+    let a = x.abs() + y.abs() + z.abs();
+    if a == 0.0 || a.is_nan() {
+        return [0, 0];
+    }
+    let (mut px, mut py) = (x / a, y / a);
+    if z < 0.0 {
+        let (ox, oy) = (px, py);
+        px = (1.0 - oy.abs()) * sign_nonneg(ox);
+        py = (1.0 - ox.abs()) * sign_nonneg(oy);
+    }
+    let q = |v: f64| round_half_away(v * 32767.0).clamp(-32767.0, 32767.0) as i16;
+    [q(px), q(py)]
+}
+
+/// Decodes two octahedral codes (each in -32767..=32767) to a unit normal, exactly as SPEC.md
+/// says, in binary64: `x = qx / 32767`, `y = qy / 32767`, `z = 1 - |x| - |y|`; if `z < 0`,
+/// `(x, y) = ((1 - |y|) sgn x, (1 - |x|) sgn y)` (`sgn 0 = +1`); `L = sqrt(x*x + y*y + z*z)`
+/// (correctly rounded); each component `f32(c / L)`. `sgn` is -1 when the sign bit is set
+/// (-0.0 included), else +1, on both sides, so that decode then encode is the identity.
+pub fn decode_octahedral(q: [i16; 2]) -> [f32; 3] {
+    let mut x = q[0] as f64 / 32767.0;
+    let mut y = q[1] as f64 / 32767.0;
+    let z = 1.0 - x.abs() - y.abs();
+    if z < 0.0 {
+        let (ox, oy) = (x, y);
+        x = (1.0 - oy.abs()) * sign_nonneg(ox);
+        y = (1.0 - ox.abs()) * sign_nonneg(oy);
+    }
+    let l = sqrt_f64(x * x + y * y + z * z);
+    [(x / l) as f32, (y / l) as f32, (z / l) as f32]
+}
+
+/// Correctly rounded square root of a positive, finite, normal binary64 value (the IEEE 754
+/// `sqrt` every language provides), without `std`: an exact integer square root of the
+/// significand with a sticky bit. Returns NaN for values outside that domain.
+pub fn sqrt_f64(s: f64) -> f64 {
+    let bits = s.to_bits();
+    let e = ((bits >> 52) & 0x7FF) as i64;
+    if s.is_nan() || s <= 0.0 || e == 0 || e == 0x7FF {
+        return if s == 0.0 { 0.0 } else { f64::NAN };
+    }
+    // s = m × 2^(e - 1075), m has 53 bits.
+    let mut m = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
+    let mut exp = e - 1075;
+    if exp & 1 != 0 {
+        m <<= 1;
+        exp -= 1;
+    }
+    // sqrt(s) = sqrt(m × 2^60) × 2^(exp/2 - 30); the integer root has at least 56 bits.
+    let big = (m as u128) << 60;
+    let mut r = big.isqrt();
+    if r * r != big {
+        r |= 1; // sticky: below the rounding position (r has > 54 bits)
+    }
+    let scale = exp / 2 - 30;
+    // r as f64 rounds to nearest even, correctly; scaling by a power of two is exact here.
+    (r as f64) * f64::from_bits(((1023 + scale) as u64) << 52)
+}
+
 /// The spacing of binary32 numbers at `v`: `2^(E - 150)` for a biased exponent field `E >= 1`,
 /// `2^-149` for zero and subnormals (exact, as binary64). Infinite or NaN `v` gives infinity.
 pub fn f32_spacing(v: f32) -> f64 {
@@ -89,7 +161,7 @@ pub fn axis_well_conditioned(min: f32, max: f32) -> bool {
 
 /// Largest error of a decoded `unorm16` value: half a step plus binary32 rounding, 1/131070 + 2^-24.
 pub const UNORM16_ERROR: f32 = 1.0 / 131_070.0 + 1.0 / 16_777_216.0;
-/// Largest error of a decoded `snorm16` value (normals, side): 1/65534 + 2^-24.
+/// Largest error of a decoded `snorm16` value (rig side): 1/65534 + 2^-24.
 pub const SNORM16_ERROR: f32 = 1.0 / 65_534.0 + 1.0 / 16_777_216.0;
 
 /// Per axis, the largest distance (mesh units) between a coordinate in `[min, max]` and its
@@ -103,9 +175,82 @@ pub fn position_axis_error(min: f32, max: f32) -> f32 {
     (bound * (1.0 + 1e-6)) as f32
 }
 
+/// Largest angle (radians) between a unit normal and its decoded octahedral code, measured by
+/// the tests over a dense sampling of the sphere (about 6.4e-5) and rounded up: 7e-5 rad, about
+/// 0.004 degrees.
+pub const OCT_ANGLE_ERROR: f32 = 7.0e-5;
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sqrt_is_correctly_rounded() {
+        let mut x = 0.3f64;
+        for _ in 0..100_000 {
+            assert_eq!(sqrt_f64(x), x.sqrt(), "{x}");
+            x = f64::from_bits(x.to_bits() + 0x9E37_79B9_7F4A);
+            if x > 5.0 {
+                x -= 4.7;
+            }
+        }
+        for v in [1.0, 4.0, 0.25, 2.0, 1e-300, 1e300, f64::MIN_POSITIVE] {
+            assert_eq!(sqrt_f64(v), v.sqrt());
+        }
+        assert!(sqrt_f64(-1.0).is_nan() && sqrt_f64(f64::INFINITY).is_nan());
+        assert_eq!(sqrt_f64(0.0), 0.0);
+    }
+
+    #[test]
+    fn octahedral_codes_survive_decode_then_encode() {
+        let mut qx = -32767i32;
+        while qx <= 32767 {
+            let mut qy = -32767i32;
+            while qy <= 32767 {
+                let q = [qx as i16, qy as i16];
+                let n = decode_octahedral(q);
+                let l2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2];
+                assert!((l2 - 1.0).abs() < 1e-6, "{q:?} {n:?}");
+                assert_eq!(encode_octahedral(n), q, "{n:?}");
+                qy += if qy.abs() > 32700 { 1 } else { 89 };
+            }
+            qx += if qx.abs() > 32700 { 1 } else { 97 };
+        }
+        for q in [
+            [0, 0],
+            [32767, 0],
+            [0, -32767],
+            [-32767, 0],
+            [16000, -16767],
+        ] {
+            assert_eq!(encode_octahedral(decode_octahedral(q)), q);
+        }
+    }
+
+    #[test]
+    fn octahedral_angular_error_is_bounded() {
+        let mut worst = 0.0f64;
+        let (nu, nv) = (700, 1400);
+        for i in 0..=nu {
+            let th = core::f64::consts::PI * i as f64 / nu as f64;
+            for j in 0..nv {
+                let ph = 2.0 * core::f64::consts::PI * (j as f64 + 0.37) / nv as f64;
+                let n = [th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()];
+                let nf = n.map(|c| c as f32);
+                let d = decode_octahedral(encode_octahedral(nf));
+                let dot: f64 = (0..3).map(|k| n[k] * d[k] as f64).sum();
+                let cross2 = (n[1] * d[2] as f64 - n[2] * d[1] as f64).powi(2)
+                    + (n[2] * d[0] as f64 - n[0] * d[2] as f64).powi(2)
+                    + (n[0] * d[1] as f64 - n[1] * d[0] as f64).powi(2);
+                worst = worst.max(sqrt_f64(cross2.max(1e-300)).atan2(dot));
+            }
+        }
+        assert!(worst < OCT_ANGLE_ERROR as f64, "worst {worst} rad");
+        assert!(
+            worst > 0.3 * OCT_ANGLE_ERROR as f64,
+            "bound too loose: {worst}"
+        );
+    }
 
     #[test]
     fn rounding_is_half_away_from_zero_and_exact() {

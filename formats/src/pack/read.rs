@@ -7,13 +7,13 @@
 use alloc::string::String;
 use alloc::vec::Vec;
 
+use super::codec::{self, IndexState};
 use super::crc::{Crc32c, crc32c};
 use super::error::{Invalid, PackError, PackErrorKind as K, Section};
 use super::layout::*;
 use super::model::{HeadFrame, HeadPack, Mesh, Metadata, Rig, RigVertex, Role, SubMesh};
 use super::quant;
 use super::validate::{self, Stage};
-use super::write::index_width;
 
 /// One entry of the section table, as found in the file.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,9 +90,6 @@ impl<'a> Sec<'a> {
     fn u16(&self, at: usize) -> Result<u16, PackError> {
         self.bytes(at).map(u16::from_le_bytes)
     }
-    fn i16(&self, at: usize) -> Result<i16, PackError> {
-        self.bytes(at).map(i16::from_le_bytes)
-    }
     fn u32(&self, at: usize) -> Result<u32, PackError> {
         self.bytes(at).map(u32::from_le_bytes)
     }
@@ -123,6 +120,44 @@ impl<'a> Sec<'a> {
         }
         Ok(())
     }
+}
+
+/// An unsigned LEB128 varint at `at` of `s`: its value and length. At most 10 bytes, the
+/// shortest form only (no trailing zero group), the value within 64 bits.
+fn varint(s: &Sec<'_>, at: usize) -> Result<(u64, usize), PackError> {
+    let mut v = 0u64;
+    for k in 0..10usize {
+        let b = s.bytes::<1>(at + k)?[0];
+        if k == 9 && b > 1 {
+            return Err(s.err(
+                at,
+                K::BadEncoding {
+                    what: "varint exceeds 64 bits",
+                    value: b as u64,
+                },
+            ));
+        }
+        v |= ((b & 0x7F) as u64) << (7 * k);
+        if b & 0x80 == 0 {
+            if k > 0 && b == 0 {
+                return Err(s.err(
+                    at,
+                    K::BadEncoding {
+                        what: "over-long varint",
+                        value: v,
+                    },
+                ));
+            }
+            return Ok((v, k + 1));
+        }
+    }
+    Err(s.err(
+        at,
+        K::BadEncoding {
+            what: "varint longer than 10 bytes",
+            value: v,
+        },
+    ))
 }
 
 /// Header, section table and layout checks (SPEC.md "Reading", steps 1-9); checksums are
@@ -396,6 +431,13 @@ impl<'a> PackView<'a> {
             .ok_or_else(|| err(section, HEADER_LEN, K::Missing))
     }
 
+    /// The vertex count from `MESH` (0 if it cannot be read; `decode` reads `MESH` first).
+    fn vertex_count(&self) -> u64 {
+        self.sec(Section::Mesh)
+            .and_then(|m| m.u32(0).ok())
+            .map_or(0, u64::from)
+    }
+
     fn base(&self, section: Section) -> usize {
         self.info(section).map(|s| s.offset).unwrap_or(0)
     }
@@ -409,13 +451,19 @@ impl<'a> PackView<'a> {
         mh.exact_len(MESH_LEN as u64)?;
         let vertices = mh.u32(0)?;
         let index_count = mh.u32(4)?;
-        let width = mh.bytes::<1>(8)?[0];
+        let coding = mh.bytes::<1>(8)?[0];
         mh.zero(9, 3)?;
         let lo = mh.f32x3(12)?;
         let hi = mh.f32x3(24)?;
         mh.zero(36, 12)?;
-        if width != index_width(vertices) {
-            return Err(mh.err(8, K::IndexWidth { width, vertices }));
+        if coding != INDEX_CODING_NIBBLE {
+            return Err(mh.err(
+                8,
+                K::BadEncoding {
+                    what: "unknown index coding",
+                    value: coding as u64,
+                },
+            ));
         }
         if !index_count.is_multiple_of(3) {
             return Err(mh.err(
@@ -475,21 +523,20 @@ impl<'a> PackView<'a> {
         ns.exact_len(vertices as u64 * NORMAL_STRIDE as u64)?;
         let mut normals = Vec::with_capacity(n);
         for (v, c) in ns.b.chunks_exact(NORMAL_STRIDE).enumerate() {
-            let mut out = [0.0f32; 3];
-            for (i, o) in out.iter_mut().enumerate() {
-                let q = i16::from_le_bytes([c[2 * i], c[2 * i + 1]]);
-                if q == i16::MIN {
+            let mut q = [0i16; 2];
+            for (i, o) in q.iter_mut().enumerate() {
+                *o = i16::from_le_bytes([c[2 * i], c[2 * i + 1]]);
+                if *o == i16::MIN {
                     return Err(ns.err(
                         v * NORMAL_STRIDE + 2 * i,
                         K::QuantOutOfRange {
-                            what: "normal component",
-                            value: q as i64,
+                            what: "octahedral normal code",
+                            value: *o as i64,
                         },
                     ));
                 }
-                *o = quant::decode_snorm16(q);
             }
-            normals.push(out);
+            normals.push(quant::decode_octahedral(q));
         }
 
         let uvs = match self.sec(Section::Uvs) {
@@ -507,20 +554,8 @@ impl<'a> PackView<'a> {
             }
         };
 
-        let is = self.required(Section::Indices)?;
-        is.exact_len(index_count as u64 * width as u64)?;
-        let mut indices = Vec::with_capacity(index_count as usize);
-        if width == 2 {
-            for c in is.b.chunks_exact(2) {
-                indices.push(u16::from_le_bytes([c[0], c[1]]) as u32);
-            }
-        } else {
-            for c in is.b.chunks_exact(4) {
-                indices.push(u32::from_le_bytes([c[0], c[1], c[2], c[3]]));
-            }
-        }
-
         let submeshes = self.submeshes()?;
+        let indices = self.indices(&submeshes, vertices, index_count)?;
         let frame = self.frame()?;
         let rig = self.rig()?;
         let language = self.sec(Section::Language).map(|s| s.b.to_vec());
@@ -540,10 +575,189 @@ impl<'a> PackView<'a> {
             meta,
         };
         if let Err(e) = validate::check(&pack, Stage::Read) {
-            let (section, offset) = self.locate(&e, width as usize);
+            let (section, offset) = self.locate(&e);
             return Err(err(section, offset, K::Invalid(e)));
         }
         Ok(pack)
+    }
+
+    /// Decodes the `INDX` nibble code (SPEC.md §5.5), sub-mesh by sub-mesh, checking every index
+    /// against its sub-mesh's vertex range as it is decoded.
+    fn indices(
+        &self,
+        submeshes: &[SubMesh],
+        vertices: u32,
+        index_count: u32,
+    ) -> Result<Vec<u32>, PackError> {
+        let s = self.required(Section::Indices)?;
+        // Every index takes at least half a byte: bound the allocation by the section length.
+        if index_count as u64 > 2 * s.b.len() as u64 {
+            return Err(s.err(
+                0,
+                K::Length {
+                    expected: (index_count as u64).div_ceil(2),
+                    actual: s.b.len() as u64,
+                },
+            ));
+        }
+        // The sub-mesh ranges first (the rules of SPEC.md §8 that do not need the indices), so
+        // that the decoder below knows each range is inside the mesh.
+        let (mut nv, mut ni) = (0u64, 0u64);
+        for (k, sm) in submeshes.iter().enumerate() {
+            let broken = if sm.first_vertex as u64 != nv {
+                Some(Invalid::SubMeshNotContiguous {
+                    submesh: k,
+                    what: "vertex",
+                    found: sm.first_vertex as u64,
+                    expected: nv,
+                })
+            } else if sm.first_index as u64 != ni {
+                Some(Invalid::SubMeshNotContiguous {
+                    submesh: k,
+                    what: "index",
+                    found: sm.first_index as u64,
+                    expected: ni,
+                })
+            } else if !sm.index_count.is_multiple_of(3) {
+                Some(Invalid::SubMeshNotTriangles {
+                    submesh: k,
+                    count: sm.index_count,
+                })
+            } else {
+                None
+            };
+            if let Some(e) = broken {
+                let (section, offset) = self.locate(&e);
+                return Err(err(section, offset, K::Invalid(e)));
+            }
+            nv += sm.vertex_count as u64;
+            ni += sm.index_count as u64;
+        }
+        for (what, covered, total) in [
+            ("vertices", nv, vertices as u64),
+            ("indices", ni, index_count as u64),
+        ] {
+            if covered != total {
+                let e = Invalid::SubMeshCoverage {
+                    what,
+                    covered,
+                    total,
+                };
+                let (section, offset) = self.locate(&e);
+                return Err(err(section, offset, K::Invalid(e)));
+            }
+        }
+        let mut out: Vec<u32> = Vec::with_capacity(index_count as usize);
+        let mut at = 0usize;
+        for (k, sm) in submeshes.iter().enumerate() {
+            let first = sm.first_vertex as u64;
+            let end = first + sm.vertex_count as u64;
+            let n = sm.index_count as u64;
+            if out.len() as u64 + n > index_count as u64 {
+                return Err(err(
+                    Section::SubMeshes,
+                    self.base(Section::SubMeshes)
+                        + SUBMESH_HEADER_LEN
+                        + SUBMESH_RECORD_LEN * k
+                        + 12,
+                    K::Invalid(Invalid::SubMeshCoverage {
+                        what: "indices",
+                        covered: out.len() as u64 + n,
+                        total: index_count as u64,
+                    }),
+                ));
+            }
+            if end > vertices as u64 {
+                return Err(err(
+                    Section::SubMeshes,
+                    self.base(Section::SubMeshes) + SUBMESH_HEADER_LEN + SUBMESH_RECORD_LEN * k + 4,
+                    K::Invalid(Invalid::SubMeshCoverage {
+                        what: "vertices",
+                        covered: end,
+                        total: vertices as u64,
+                    }),
+                ));
+            }
+            let mut st = IndexState::new(first);
+            let mut left = n;
+            while left > 0 {
+                let byte_at = at;
+                let byte = s.bytes::<1>(at)?[0];
+                at += 1;
+                let in_pair = left.min(2);
+                if in_pair == 1 && byte >> 4 != 0 {
+                    return Err(s.err(
+                        byte_at,
+                        K::BadEncoding {
+                            what: "unused high nibble of a sub-mesh's last index byte",
+                            value: (byte >> 4) as u64,
+                        },
+                    ));
+                }
+                for j in 0..in_pair {
+                    let code = (byte >> (4 * j)) & 0x0F;
+                    let position = out.len();
+                    let value: Option<u64> = match code {
+                        codec::CODE_NEW => Some(st.high),
+                        1..=12 => {
+                            let slot = code as usize - 1;
+                            if slot >= st.filled {
+                                return Err(s.err(
+                                    byte_at,
+                                    K::BadEncoding {
+                                        what: "index code refers to an empty FIFO slot",
+                                        value: code as u64,
+                                    },
+                                ));
+                            }
+                            Some(st.fifo[slot])
+                        }
+                        codec::CODE_NEXT => st.anchor.checked_add(1),
+                        codec::CODE_PREV => st.anchor.checked_sub(1),
+                        _ => {
+                            let (v, len) = varint(&s, at)?;
+                            at += len;
+                            (st.anchor as i64)
+                                .checked_add(codec::unzigzag(v))
+                                .and_then(|i| u64::try_from(i).ok())
+                        }
+                    };
+                    let i = match value {
+                        Some(i) if i >= first && i < end => i,
+                        other => {
+                            return Err(s.err(
+                                byte_at,
+                                K::Invalid(Invalid::IndexOutOfSubMesh {
+                                    position,
+                                    value: other
+                                        .map_or(u32::MAX, |v| u32::try_from(v).unwrap_or(u32::MAX)),
+                                    submesh: k,
+                                    first: sm.first_vertex,
+                                    end,
+                                }),
+                            ));
+                        }
+                    };
+                    st.update(code, i);
+                    // i < end <= vertices, a u32.
+                    out.push(i as u32);
+                }
+                left -= in_pair;
+            }
+        }
+        s.exact_len(at as u64)?;
+        if out.len() != index_count as usize {
+            return Err(err(
+                Section::SubMeshes,
+                self.base(Section::SubMeshes),
+                K::Invalid(Invalid::SubMeshCoverage {
+                    what: "indices",
+                    covered: out.len() as u64,
+                    total: index_count as u64,
+                }),
+            ));
+        }
+        Ok(out)
     }
 
     fn submeshes(&self) -> Result<Vec<SubMesh>, PackError> {
@@ -626,30 +840,81 @@ impl<'a> PackView<'a> {
         }
         let count = s.u32(80)?;
         s.zero(84, 12)?;
-        s.exact_len(RIG_HEADER_LEN as u64 + RIG_RECORD_LEN as u64 * count as u64)?;
-        let mut vertices = Vec::with_capacity(count as usize);
-        for k in 0..count as usize {
-            let r = RIG_HEADER_LEN + RIG_RECORD_LEN * k;
-            let side = s.i16(r + 12)?;
-            if side == i16::MIN {
-                return Err(s.err(
-                    r + 12,
-                    K::QuantOutOfRange {
-                        what: "rig side",
-                        value: side as i64,
-                    },
-                ));
-            }
-            s.zero(r + 14, 2)?;
-            vertices.push(RigVertex {
-                index: s.u32(r)?,
-                upper: quant::decode_unorm16(s.u16(r + 4)?),
-                lower: quant::decode_unorm16(s.u16(r + 6)?),
-                corner: quant::decode_unorm16(s.u16(r + 8)?),
-                jaw: quant::decode_unorm16(s.u16(r + 10)?),
-                side: quant::decode_snorm16(side),
-            });
+        let vertex_total = self.vertex_count();
+        // Every record takes at least one byte: bound the allocation by the section length.
+        let room = (s.b.len() - RIG_HEADER_LEN) as u64;
+        if count as u64 > room {
+            return Err(s.err(
+                80,
+                K::Length {
+                    expected: RIG_HEADER_LEN as u64 + count as u64,
+                    actual: s.b.len() as u64,
+                },
+            ));
         }
+        let mut vertices = Vec::with_capacity(count as usize);
+        let mut at = RIG_HEADER_LEN;
+        let mut next = 0u64;
+        for entry in 0..count as usize {
+            let start = at;
+            let (head, len) = varint(&s, at)?;
+            at += len;
+            let flags = (head & ((1 << codec::RIG_FLAG_BITS) - 1)) as u8;
+            let index = next.checked_add(head >> codec::RIG_FLAG_BITS);
+            let index = match index {
+                Some(i) if i < vertex_total => i as u32,
+                _ => {
+                    return Err(s.err(
+                        start,
+                        K::Invalid(Invalid::RigVertexOutOfRange {
+                            entry,
+                            index: index.map_or(u32::MAX, |i| u32::try_from(i).unwrap_or(u32::MAX)),
+                            vertices: vertex_total as usize,
+                        }),
+                    ));
+                }
+            };
+            if flags & codec::RIG_UPPER != 0 && flags & codec::RIG_LOWER != 0 {
+                return Err(s.err(start, K::Invalid(Invalid::RigBothLips { entry, index })));
+            }
+            let mut codes = [0u16; 5];
+            for (f, code) in codes.iter_mut().enumerate() {
+                if flags & (1 << f) == 0 {
+                    continue;
+                }
+                let q = s.u16(at)?;
+                if q == 0 {
+                    return Err(s.err(
+                        at,
+                        K::BadEncoding {
+                            what: "rig field flagged present but zero",
+                            value: 0,
+                        },
+                    ));
+                }
+                if f == 4 && q as i16 == i16::MIN {
+                    return Err(s.err(
+                        at,
+                        K::QuantOutOfRange {
+                            what: "rig side",
+                            value: i16::MIN as i64,
+                        },
+                    ));
+                }
+                *code = q;
+                at += 2;
+            }
+            vertices.push(RigVertex {
+                index,
+                upper: quant::decode_unorm16(codes[0]),
+                lower: quant::decode_unorm16(codes[1]),
+                corner: quant::decode_unorm16(codes[2]),
+                jaw: quant::decode_unorm16(codes[3]),
+                side: quant::decode_snorm16(codes[4] as i16),
+            });
+            next = index as u64 + 1;
+        }
+        s.exact_len(at as u64)?;
         Ok(Rig {
             p1: s.f32x3(0)?,
             p2: s.f32x3(12)?,
@@ -715,7 +980,7 @@ impl<'a> PackView<'a> {
     }
 
     /// Where in the file a semantic rule broke.
-    fn locate(&self, e: &Invalid, width: usize) -> (Section, usize) {
+    fn locate(&self, e: &Invalid) -> (Section, usize) {
         use Invalid as I;
         let at = |s: Section, rel: usize| (s, self.base(s).saturating_add(rel));
         let sub = |k: usize, field: usize| {
@@ -724,8 +989,9 @@ impl<'a> PackView<'a> {
                 SUBMESH_HEADER_LEN + SUBMESH_RECORD_LEN * k + field,
             )
         };
-        let rigv =
-            |k: usize, field: usize| at(Section::Rig, RIG_HEADER_LEN + RIG_RECORD_LEN * k + field);
+        // Rig records and indices are variable-length; their decoders check ranges and report
+        // exact offsets, so what is left to locate here points at the start of the records.
+        let rigv = |_k: usize, _field: usize| at(Section::Rig, RIG_HEADER_LEN);
         match e {
             I::PositionNotFinite { vertex } => at(Section::Positions, vertex * POSITION_STRIDE),
             I::BadBounds { axis, .. } | I::IllConditionedAxis { axis, .. } => {
@@ -741,7 +1007,7 @@ impl<'a> PackView<'a> {
             }
             I::SubMeshCoverage { .. } => at(Section::SubMeshes, 0),
             I::SubMeshNotTriangles { submesh, .. } => sub(*submesh, 12),
-            I::IndexOutOfSubMesh { position, .. } => at(Section::Indices, position * width),
+            I::IndexOutOfSubMesh { .. } => at(Section::Indices, 0),
             I::FrameNotFinite { what } => at(
                 Section::Frame,
                 match *what {

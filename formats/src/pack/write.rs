@@ -2,6 +2,7 @@
 
 use alloc::vec::Vec;
 
+use super::codec;
 use super::crc::{Crc32c, crc32c};
 use super::error::{PackWriteError, Section};
 use super::layout::*;
@@ -74,21 +75,12 @@ fn mesh_header(mesh: &Mesh, lo: [f32; 3], hi: [f32; 3]) -> Vec<u8> {
     let n = len32(mesh.positions.len());
     put_u32(&mut b, n);
     put_u32(&mut b, len32(mesh.indices.len()));
-    b.push(index_width(n));
+    b.push(INDEX_CODING_NIBBLE);
     b.extend_from_slice(&[0; 3]);
     put_f32s(&mut b, &lo);
     put_f32s(&mut b, &hi);
     b.extend_from_slice(&[0; 12]);
     b
-}
-
-/// Bytes per index for a mesh of `vertices` vertices.
-pub(crate) fn index_width(vertices: u32) -> u8 {
-    if vertices <= MAX_U16_INDEXED_VERTICES {
-        2
-    } else {
-        4
-    }
 }
 
 fn positions(mesh: &Mesh, lo: [f32; 3], hi: [f32; 3]) -> Vec<u8> {
@@ -104,23 +96,20 @@ fn positions(mesh: &Mesh, lo: [f32; 3], hi: [f32; 3]) -> Vec<u8> {
 fn normals(mesh: &Mesh) -> Vec<u8> {
     let mut b = Vec::with_capacity(mesh.normals.len() * NORMAL_STRIDE);
     for v in &mesh.normals {
-        for &c in v {
-            put_i16(&mut b, quant::encode_snorm16(c));
+        for c in quant::encode_octahedral(*v) {
+            put_i16(&mut b, c);
         }
     }
     b
 }
 
 fn indices(mesh: &Mesh) -> Vec<u8> {
-    let wide = index_width(len32(mesh.positions.len())) == 4;
-    let mut b = Vec::with_capacity(mesh.indices.len() * if wide { 4 } else { 2 });
-    for &i in &mesh.indices {
-        if wide {
-            put_u32(&mut b, i);
-        } else {
-            // The validator put every index below the vertex count (<= 65536).
-            put_u16(&mut b, u16::try_from(i).unwrap_or(u16::MAX));
-        }
+    let mut b = Vec::with_capacity(mesh.indices.len() / 2 + 16);
+    for s in &mesh.submeshes {
+        // The validator checked the ranges: first_index + index_count <= indices.len().
+        let start = s.first_index as usize;
+        let end = start + s.index_count as usize;
+        codec::encode_indices(&mut b, s.first_vertex, &mesh.indices[start..end]);
     }
     b
 }
@@ -159,7 +148,7 @@ fn frame(pack: &HeadPack) -> Vec<u8> {
 
 fn rig(pack: &HeadPack) -> Vec<u8> {
     let r = &pack.rig;
-    let mut b = Vec::with_capacity(RIG_HEADER_LEN + RIG_RECORD_LEN * r.vertices.len());
+    let mut b = Vec::with_capacity(RIG_HEADER_LEN + 10 * r.vertices.len());
     for p in validate::rig_points(r) {
         put_f32s(&mut b, &p);
     }
@@ -170,14 +159,27 @@ fn rig(pack: &HeadPack) -> Vec<u8> {
     put_f32(&mut b, r.mouth_width_mm);
     put_u32(&mut b, len32(r.vertices.len()));
     b.extend_from_slice(&[0; 12]);
+    let mut next = 0u64; // the previous record's index + 1
     for v in &r.vertices {
-        put_u32(&mut b, v.index);
-        put_u16(&mut b, quant::encode_unorm16(v.upper));
-        put_u16(&mut b, quant::encode_unorm16(v.lower));
-        put_u16(&mut b, quant::encode_unorm16(v.corner));
-        put_u16(&mut b, quant::encode_unorm16(v.jaw));
-        put_i16(&mut b, quant::encode_snorm16(v.side));
-        put_u16(&mut b, 0);
+        let codes = [
+            (codec::RIG_UPPER, quant::encode_unorm16(v.upper)),
+            (codec::RIG_LOWER, quant::encode_unorm16(v.lower)),
+            (codec::RIG_CORNER, quant::encode_unorm16(v.corner)),
+            (codec::RIG_JAW, quant::encode_unorm16(v.jaw)),
+            // i16 stored by its two's complement bits (same little-endian bytes).
+            (codec::RIG_SIDE, quant::encode_snorm16(v.side) as u16),
+        ];
+        let flags = codes
+            .iter()
+            .filter(|(_, q)| *q != 0)
+            .fold(0u8, |f, (bit, _)| f | bit);
+        // Strictly increasing indices (validated): the gap is >= 0.
+        let gap = v.index as u64 - next;
+        codec::put_varint(&mut b, (gap << codec::RIG_FLAG_BITS) | flags as u64);
+        for (_, q) in codes.iter().filter(|(_, q)| *q != 0) {
+            put_u16(&mut b, *q);
+        }
+        next = v.index as u64 + 1;
     }
     b
 }
