@@ -123,7 +123,7 @@ fn tables_must_cover_the_inventory() {
     let src = mini().replacen("phones = [\"p\", \"b\"]", "phones = [\"p\"]", 1);
     match parse(&src).unwrap_err() {
         LangError::Invalid { message, line, .. } => {
-            assert!(message.contains("in no class: b"), "{message}");
+            assert!(message.to_string().contains("in no class: b"), "{message}");
             assert_eq!(line, line_of(&src, "name = \"p\""));
         }
         e => panic!("{e:?}"),
@@ -276,7 +276,10 @@ fn validation_errors_name_the_item_and_line() {
         assert_ne!(src, mini(), "{from}");
         match parse(&src).unwrap_err() {
             LangError::Invalid { line, message, .. } => {
-                assert!(message.contains(what), "{what} not in {message}");
+                assert!(
+                    message.to_string().contains(what),
+                    "{what} not in {message}"
+                );
                 assert_eq!(line, line_of(&src, needle), "{message}");
             }
             e => panic!("{what}: {e:?}"),

@@ -19,6 +19,7 @@ use alloc::vec::Vec;
 use glam::{Mat3, Vec3};
 
 use crate::PlayerError;
+use crate::kernel::{FrameConsts, Kernel, RigIn};
 use crate::pose::{JawTransform, Pose};
 use visema_formats::pack::HeadPack;
 
@@ -39,7 +40,8 @@ struct Vert {
 /// The rig in the form the per-frame loop uses.
 #[derive(Clone, Debug, PartialEq)]
 pub struct DeformRig {
-    verts: Vec<Vert>,
+    /// The rig vertices grouped for the per-frame loop.
+    kernel: Kernel,
     /// Head → mesh rotation (transpose of the pack's mesh → head rotation).
     to_mesh: Mat3,
     /// Mesh units per millimetre.
@@ -158,8 +160,22 @@ impl DeformRig {
             ));
         }
         let center_mesh = Vec3::from_array(f.to_mesh(rig.tmj));
+        let rig_in: Vec<RigIn> = verts
+            .iter()
+            .map(|v| RigIn {
+                index: v.index,
+                rest: v.rest_mesh.to_array(),
+                normal: v.normal_mesh.to_array(),
+                upper: v.upper,
+                lower: v.lower,
+                corner: v.corner,
+                side: v.side,
+                jaw: v.jaw,
+            })
+            .collect();
+        drop(verts);
         let out = DeformRig {
-            verts,
+            kernel: Kernel::new(&rig_in),
             center_mesh,
             to_mesh: to_head.transpose(),
             inv_scale: 1.0 / f.mm_per_unit,
@@ -228,17 +244,22 @@ impl DeformRig {
         }
     }
 
-    /// Writes every rig vertex (see the module docs). Buffers are checked by the caller.
-    pub fn deform(&self, pose: &Pose, positions: &mut [[f32; 3]], normals: &mut [[f32; 3]]) {
+    /// Writes every rig vertex (see the module docs) with the [`kernel`](crate::kernel)
+    /// loop. Buffers are checked by the caller; `rest_positions`/`rest_normals` are the
+    /// mesh's rest buffers.
+    pub fn deform(
+        &self,
+        pose: &Pose,
+        rest_positions: &[[f32; 3]],
+        rest_normals: &[[f32; 3]],
+        positions: &mut [[f32; 3]],
+        normals: &mut [[f32; 3]],
+    ) {
         // Everything per frame is mapped to the mesh frame once, so the per-vertex work is a
         // few multiply-adds: the frame map is affine, so blending in either frame is the same.
         let jaw = JawTransform::new(pose, self.center);
         let rotates = jaw.sin != 0.0 || jaw.cos != 1.0;
         let m = |v: Vec3| self.to_mesh * v * self.inv_scale;
-        let up = m(Vec3::from_array(pose.upper));
-        let lo = m(Vec3::from_array(pose.lower));
-        let kx = m(Vec3::new(pose.corner[0], 0.0, 0.0));
-        let kyz = m(Vec3::new(0.0, pose.corner[1], pose.corner[2]));
         // Jaw displacement in the mesh frame: t + B (p - c), B = Rᵀ (Rj - I) R, c = C in mesh.
         let rj = Mat3::from_cols(
             Vec3::X,
@@ -250,36 +271,19 @@ impl DeformRig {
         } else {
             Mat3::ZERO
         };
-        let t = m(jaw.t);
-        let jaw_moves = rotates || jaw.t != Vec3::ZERO;
-        for v in &self.verts {
-            let i = v.index as usize;
-            let k = v.side * kx + kyz;
-            let mut d = v.upper * (up + v.corner * (k - up)) + v.lower * (lo + v.corner * (k - lo));
-            if jaw_moves && v.jaw != 0.0 {
-                d += v.jaw * (t + b * (v.rest_mesh + d - self.center_mesh));
-            }
-            if let Some(p) = positions.get_mut(i) {
-                // An unmoved vertex gets its rest position bit for bit (no -0.0 + 0.0 games).
-                *p = if d == Vec3::ZERO {
-                    v.rest_mesh.to_array()
-                } else {
-                    (v.rest_mesh + d).to_array()
-                };
-            }
-            if let Some(nrm) = normals.get_mut(i) {
-                *nrm = if rotates && v.jaw != 0.0 {
-                    let n = v.normal_mesh + v.jaw * (b * v.normal_mesh);
-                    let len = libm::sqrtf(n.dot(n));
-                    if len > 1.0e-12 {
-                        (n / len).to_array()
-                    } else {
-                        v.normal_mesh.to_array()
-                    }
-                } else {
-                    v.normal_mesh.to_array()
-                };
-            }
-        }
+        let frame = FrameConsts {
+            up: m(Vec3::from_array(pose.upper)),
+            lo: m(Vec3::from_array(pose.lower)),
+            kx: m(Vec3::new(pose.corner[0], 0.0, 0.0)),
+            kyz: m(Vec3::new(0.0, pose.corner[1], pose.corner[2])),
+            t: m(jaw.t),
+            b: b.to_cols_array(),
+            c: self.center_mesh,
+            one_minus_cos: 1.0 - jaw.cos,
+            lips_move: pose.upper != [0.0; 3] || pose.lower != [0.0; 3] || pose.corner != [0.0; 3],
+            jaw_moves: rotates || jaw.t != Vec3::ZERO,
+        };
+        self.kernel
+            .deform(&frame, rest_positions, rest_normals, positions, normals);
     }
 }

@@ -10,6 +10,7 @@
 //! | trajectory | [`trajectory`] | targets → cubic Hermite curves (eq. 9) |
 //! | pose | [`pose`] | P1..P4(t) → jaw rotation/translation and lip offsets (eqs. 1-8) |
 //! | deform | [`deform`] | pose + rig → positions and normals in caller buffers |
+//! | (deform's loop) | `kernel` | the rig grouped and laid out as arrays for a branch-free, vectorised frame |
 //! | stream | [`stream`] | the app-facing API: push phones as they arrive, ask for the pose at t |
 //!
 //! ```text
@@ -33,6 +34,7 @@ extern crate alloc;
 
 pub mod context;
 pub mod deform;
+mod kernel;
 pub mod pose;
 pub mod stream;
 pub mod targets;
@@ -295,7 +297,13 @@ impl Player {
                 normals: normals.len(),
             });
         }
-        self.rig.deform(pose, positions, normals);
+        self.rig.deform(
+            pose,
+            &self.rest_positions,
+            &self.rest_normals,
+            positions,
+            normals,
+        );
         Ok(())
     }
 

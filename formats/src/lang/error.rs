@@ -1,6 +1,8 @@
 //! Errors of the language-table parsers and validator.
 
 use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt;
 
 /// The part of a table an [`LangError::Invalid`] is about (the TOML parser turns it into a line
 /// and column).
@@ -43,8 +45,8 @@ pub enum LangError {
         line: usize,
         /// 1-based column, 0 when unknown.
         column: usize,
-        /// The rule broken, with the offending value.
-        message: String,
+        /// The rule broken, with the offending value (formatted only when displayed).
+        message: Message,
     },
     /// The binary form is truncated, corrupt or hostile.
     #[error("language table binary: {what} at byte {offset}")]
@@ -61,5 +63,109 @@ fn location(line: &usize, column: &usize) -> String {
         String::new()
     } else {
         alloc::format!("line {line}, column {column}: ")
+    }
+}
+
+/// One value of a [`Message`], kept as data until the message is displayed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Arg {
+    /// Text shown as is.
+    Text(String),
+    /// A name shown quoted and escaped, as `{:?}` does.
+    Quoted(String),
+    /// A number (mm, s or a plain value), shown as `{}` shows an `f32`.
+    Number(f32),
+    /// An integer (index, count).
+    Int(u64),
+}
+
+impl Arg {
+    /// A name, shown quoted.
+    pub fn quoted<S: AsRef<str> + ?Sized>(s: &S) -> Arg {
+        Arg::Quoted(String::from(s.as_ref()))
+    }
+}
+
+impl From<&str> for Arg {
+    fn from(s: &str) -> Arg {
+        Arg::Text(String::from(s))
+    }
+}
+impl From<&&str> for Arg {
+    fn from(s: &&str) -> Arg {
+        Arg::Text(String::from(*s))
+    }
+}
+impl From<String> for Arg {
+    fn from(s: String) -> Arg {
+        Arg::Text(s)
+    }
+}
+impl From<&String> for Arg {
+    fn from(s: &String) -> Arg {
+        Arg::Text(s.clone())
+    }
+}
+impl From<f32> for Arg {
+    fn from(v: f32) -> Arg {
+        Arg::Number(v)
+    }
+}
+macro_rules! int_arg {
+    ($($t:ty),*) => {$(
+        impl From<$t> for Arg {
+            fn from(v: $t) -> Arg {
+                Arg::Int(v as u64)
+            }
+        }
+    )*};
+}
+int_arg!(u8, u16, u32, usize);
+impl From<&u16> for Arg {
+    fn from(v: &u16) -> Arg {
+        Arg::Int(u64::from(*v))
+    }
+}
+
+impl From<&'static str> for Message {
+    /// A message without values.
+    fn from(s: &'static str) -> Message {
+        Message::new(s, Vec::new())
+    }
+}
+
+/// The text of an [`LangError::Invalid`]: a fixed template whose `{}` are filled with the
+/// values, in order, when displayed. Building one formats nothing, so validation links no
+/// number or escape formatting code unless the error is shown (this keeps the `no_std`
+/// runtime small). Compare through `to_string()`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Message {
+    template: &'static str,
+    args: Vec<Arg>,
+}
+
+impl Message {
+    /// A message from a template with one `{}` per value.
+    pub fn new(template: &'static str, args: Vec<Arg>) -> Message {
+        Message { template, args }
+    }
+}
+
+impl fmt::Display for Message {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut args = self.args.iter();
+        let mut rest = self.template;
+        while let Some(at) = rest.find("{}") {
+            f.write_str(&rest[..at])?;
+            match args.next() {
+                Some(Arg::Text(s)) => f.write_str(s)?,
+                Some(Arg::Quoted(s)) => write!(f, "{s:?}")?,
+                Some(Arg::Number(v)) => write!(f, "{v}")?,
+                Some(Arg::Int(v)) => write!(f, "{v}")?,
+                None => f.write_str("{}")?,
+            }
+            rest = &rest[at + 2..];
+        }
+        f.write_str(rest)
     }
 }

@@ -24,7 +24,7 @@ mod toml_src;
 mod validate;
 
 pub use binary::{MAGIC, VERSION, crc32};
-pub use error::{Item, LangError};
+pub use error::{Arg, Item, LangError, Message};
 pub use validate::{MAX_DESCRIPTION_BYTES, MAX_ITEMS, MAX_NAME_BYTES, MAX_TARGET_MM};
 
 use alloc::string::String;

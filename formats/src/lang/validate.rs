@@ -1,10 +1,10 @@
 //! The rules every language table obeys (SPEC.md "Language table", validation), whatever its
 //! source.
 
-use alloc::format;
-use alloc::string::String;
+use alloc::vec;
 use alloc::vec::Vec;
 
+use super::error::{Arg, Message};
 use super::{ClassKind, Item, LangError, LanguageTable, PAUSE, REST, Slot};
 
 /// Largest target displacement accepted, mm: no fiducial of a speaking face moves further.
@@ -16,7 +16,7 @@ pub const MAX_DESCRIPTION_BYTES: usize = 512;
 /// Most classes, visemes, or phones per class in a table.
 pub const MAX_ITEMS: usize = 1024;
 
-fn invalid(item: Item, message: String) -> LangError {
+fn invalid(item: Item, message: Message) -> LangError {
     LangError::Invalid {
         item,
         line: 0,
@@ -31,7 +31,10 @@ fn check_range(item: Item, what: &str, v: f32, lo: f32, hi: f32) -> Result<(), L
     } else {
         Err(invalid(
             item,
-            format!("{what} = {v} is not in [{lo}, {hi}]"),
+            Message::new(
+                "{} = {} is not in [{}, {}]",
+                vec![Arg::from(what), Arg::from(v), Arg::from(lo), Arg::from(hi)],
+            ),
         ))
     }
 }
@@ -40,7 +43,10 @@ fn check_name(item: Item, what: &str, s: &str) -> Result<(), LangError> {
     if s.is_empty() || s.len() > MAX_NAME_BYTES {
         return Err(invalid(
             item,
-            format!("{what} {s:?} must have 1 to {MAX_NAME_BYTES} bytes"),
+            Message::new(
+                "{} {} must have 1 to {} bytes",
+                vec![Arg::from(what), Arg::quoted(&s), Arg::from(MAX_NAME_BYTES)],
+            ),
         ));
     }
     if s.chars()
@@ -48,7 +54,10 @@ fn check_name(item: Item, what: &str, s: &str) -> Result<(), LangError> {
     {
         return Err(invalid(
             item,
-            format!("{what} {s:?} contains whitespace, '|' or a control character"),
+            Message::new(
+                "{} {} contains whitespace, '|' or a control character",
+                vec![Arg::from(what), Arg::quoted(&s)],
+            ),
         ));
     }
     Ok(())
@@ -65,7 +74,10 @@ impl LanguageTable {
         if self.description.len() > MAX_DESCRIPTION_BYTES {
             return Err(invalid(
                 Item::Header("description"),
-                format!("longer than {MAX_DESCRIPTION_BYTES} bytes"),
+                Message::new(
+                    "longer than {} bytes",
+                    vec![Arg::from(MAX_DESCRIPTION_BYTES)],
+                ),
             ));
         }
         check_range(
@@ -99,7 +111,10 @@ impl LanguageTable {
         if !(1..=8).contains(&self.max_cluster) {
             return Err(invalid(
                 Item::Header("max_cluster"),
-                format!("max_cluster = {} is not in 1..=8", self.max_cluster),
+                Message::new(
+                    "max_cluster = {} is not in 1..=8",
+                    vec![Arg::from(self.max_cluster)],
+                ),
             ));
         }
         let nc = self.classes.len();
@@ -107,13 +122,19 @@ impl LanguageTable {
         if nc == 0 || nc > MAX_ITEMS {
             return Err(invalid(
                 Item::Header("class"),
-                format!("{nc} classes (1..={MAX_ITEMS} allowed)"),
+                Message::new(
+                    "{} classes (1..={} allowed)",
+                    vec![Arg::from(nc), Arg::from(MAX_ITEMS)],
+                ),
             ));
         }
         if nv == 0 || nv > MAX_ITEMS {
             return Err(invalid(
                 Item::Header("viseme"),
-                format!("{nv} visemes (1..={MAX_ITEMS} allowed)"),
+                Message::new(
+                    "{} visemes (1..={} allowed)",
+                    vec![Arg::from(nv), Arg::from(MAX_ITEMS)],
+                ),
             ));
         }
 
@@ -123,28 +144,34 @@ impl LanguageTable {
             if v.name == REST {
                 return Err(invalid(
                     item,
-                    format!("the viseme name {REST:?} is reserved for silence"),
+                    Message::new(
+                        "the viseme name {} is reserved for silence",
+                        vec![Arg::quoted(&REST)],
+                    ),
                 ));
             }
             if self.visemes[..i].iter().any(|w| w.name == v.name) {
                 return Err(invalid(
                     item,
-                    format!("viseme {:?} is defined twice", v.name),
+                    Message::new("viseme {} is defined twice", vec![Arg::quoted(&v.name)]),
                 ));
             }
             if let Some(a) = v.aperture_mm {
                 if !(a.is_finite() && (0.0..=30.0).contains(&a)) {
                     return Err(invalid(
                         item,
-                        format!("viseme {:?}: aperture_mm = {a} is not in [0, 30]", v.name),
+                        Message::new(
+                            "viseme {}: aperture_mm = {} is not in [0, 30]",
+                            vec![Arg::quoted(&v.name), Arg::from(a)],
+                        ),
                     ));
                 }
                 if v.closure {
                     return Err(invalid(
                         item,
-                        format!(
-                            "viseme {:?}: closure already sets the aperture to 0",
-                            v.name
+                        Message::new(
+                            "viseme {}: closure already sets the aperture to 0",
+                            vec![Arg::quoted(&v.name)],
                         ),
                     ));
                 }
@@ -152,21 +179,30 @@ impl LanguageTable {
             if v.at.is_empty() || v.at.len() > 2 {
                 return Err(invalid(
                     item,
-                    format!("viseme {:?}: `at` needs 1 or 2 instants", v.name),
+                    Message::new(
+                        "viseme {}: `at` needs 1 or 2 instants",
+                        vec![Arg::quoted(&v.name)],
+                    ),
                 ));
             }
             for &a in &v.at {
                 if !(a.is_finite() && (0.0..1.0).contains(&a)) {
                     return Err(invalid(
                         item,
-                        format!("viseme {:?}: instant {a} is not in [0, 1)", v.name),
+                        Message::new(
+                            "viseme {}: instant {} is not in [0, 1)",
+                            vec![Arg::quoted(&v.name), Arg::from(a)],
+                        ),
                     ));
                 }
             }
             if v.at.len() == 2 && v.at[0] >= v.at[1] {
                 return Err(invalid(
                     item,
-                    format!("viseme {:?}: instants must increase", v.name),
+                    Message::new(
+                        "viseme {}: instants must increase",
+                        vec![Arg::quoted(&v.name)],
+                    ),
                 ));
             }
             for (k, t) in v.targets.iter().enumerate() {
@@ -174,10 +210,14 @@ impl LanguageTable {
                     if !(c.is_finite() && c.abs() <= MAX_TARGET_MM) {
                         return Err(invalid(
                             item,
-                            format!(
-                                "viseme {:?}: P{} component {c} mm is not within ±{MAX_TARGET_MM} mm",
-                                v.name,
-                                k + 1
+                            Message::new(
+                                "viseme {}: P{} component {} mm is not within ±{} mm",
+                                vec![
+                                    Arg::quoted(&v.name),
+                                    Arg::from(k + 1),
+                                    Arg::from(c),
+                                    Arg::from(MAX_TARGET_MM),
+                                ],
                             ),
                         ));
                     }
@@ -192,37 +232,43 @@ impl LanguageTable {
             if c.name == "*" || c.name == PAUSE {
                 return Err(invalid(
                     item,
-                    format!("class name {:?} is reserved in patterns", c.name),
+                    Message::new(
+                        "class name {} is reserved in patterns",
+                        vec![Arg::quoted(&c.name)],
+                    ),
                 ));
             }
             if self.classes[..i].iter().any(|d| d.name == c.name) {
                 return Err(invalid(
                     item,
-                    format!("class {:?} is defined twice", c.name),
+                    Message::new("class {} is defined twice", vec![Arg::quoted(&c.name)]),
                 ));
             }
             let acts = self.classes.get(c.acts_as as usize).ok_or_else(|| {
                 invalid(
                     item,
-                    format!(
-                        "class {:?}: acts_as index {} out of range",
-                        c.name, c.acts_as
+                    Message::new(
+                        "class {}: acts_as index {} out of range",
+                        vec![Arg::quoted(&c.name), Arg::from(c.acts_as)],
                     ),
                 )
             })?;
             if acts.acts_as != c.acts_as {
                 return Err(invalid(
                     item,
-                    format!(
-                        "class {:?} acts as {:?}, which itself acts as another class",
-                        c.name, acts.name
+                    Message::new(
+                        "class {} acts as {}, which itself acts as another class",
+                        vec![Arg::quoted(&c.name), Arg::quoted(&acts.name)],
                     ),
                 ));
             }
             if c.phones.is_empty() || c.phones.len() > MAX_ITEMS {
                 return Err(invalid(
                     item,
-                    format!("class {:?} needs 1..={MAX_ITEMS} phones", c.name),
+                    Message::new(
+                        "class {} needs 1..={} phones",
+                        vec![Arg::quoted(&c.name), Arg::from(MAX_ITEMS)],
+                    ),
                 ));
             }
             for p in &c.phones {
@@ -230,7 +276,10 @@ impl LanguageTable {
                 if p == PAUSE {
                     return Err(invalid(
                         item,
-                        format!("class {:?}: {PAUSE:?} is the pause, not a phone", c.name),
+                        Message::new(
+                            "class {}: {} is the pause, not a phone",
+                            vec![Arg::quoted(&c.name), Arg::quoted(&PAUSE)],
+                        ),
                     ));
                 }
                 phones.push((p.as_str(), i));
@@ -238,29 +287,35 @@ impl LanguageTable {
             if c.default as usize >= nv {
                 return Err(invalid(
                     item,
-                    format!(
-                        "class {:?}: default viseme index {} out of range",
-                        c.name, c.default
+                    Message::new(
+                        "class {}: default viseme index {} out of range",
+                        vec![Arg::quoted(&c.name), Arg::from(c.default)],
                     ),
                 ));
             }
             if c.rules.len() > MAX_ITEMS {
-                return Err(invalid(item, format!("class {:?}: too many rules", c.name)));
+                return Err(invalid(
+                    item,
+                    Message::new("class {}: too many rules", vec![Arg::quoted(&c.name)]),
+                ));
             }
             for r in &c.rules {
                 if r.viseme as usize >= nv {
                     return Err(invalid(
                         item,
-                        format!(
-                            "class {:?}: rule viseme index {} out of range",
-                            c.name, r.viseme
+                        Message::new(
+                            "class {}: rule viseme index {} out of range",
+                            vec![Arg::quoted(&c.name), Arg::from(r.viseme)],
                         ),
                     ));
                 }
                 if r.when.is_empty() || r.when.len() > MAX_ITEMS {
                     return Err(invalid(
                         item,
-                        format!("class {:?}: a rule needs 1..={MAX_ITEMS} contexts", c.name),
+                        Message::new(
+                            "class {}: a rule needs 1..={} contexts",
+                            vec![Arg::quoted(&c.name), Arg::from(MAX_ITEMS)],
+                        ),
                     ));
                 }
                 for ctx in &r.when {
@@ -269,18 +324,18 @@ impl LanguageTable {
                             if set.is_empty() || set.len() > MAX_ITEMS {
                                 return Err(invalid(
                                     item,
-                                    format!(
-                                        "class {:?}: empty or huge class set in a pattern",
-                                        c.name
+                                    Message::new(
+                                        "class {}: empty or huge class set in a pattern",
+                                        vec![Arg::quoted(&c.name)],
                                     ),
                                 ));
                             }
                             if let Some(bad) = set.iter().find(|&&s| s as usize >= nc) {
                                 return Err(invalid(
                                     item,
-                                    format!(
-                                        "class {:?}: pattern class index {bad} out of range",
-                                        c.name
+                                    Message::new(
+                                        "class {}: pattern class index {} out of range",
+                                        vec![Arg::quoted(&c.name), Arg::from(bad)],
                                     ),
                                 ));
                             }
@@ -294,9 +349,13 @@ impl LanguageTable {
             let (a, b) = (w[0].1.min(w[1].1), w[0].1.max(w[1].1));
             return Err(invalid(
                 Item::Class(b),
-                format!(
-                    "phone {:?} is in class {:?} and in class {:?}",
-                    w[0].0, self.classes[a].name, self.classes[b].name
+                Message::new(
+                    "phone {} is in class {} and in class {}",
+                    vec![
+                        Arg::quoted(&w[0].0),
+                        Arg::quoted(&self.classes[a].name),
+                        Arg::quoted(&self.classes[b].name),
+                    ],
                 ),
             ));
         }
@@ -308,7 +367,10 @@ impl LanguageTable {
                     _ => {
                         return Err(invalid(
                             Item::Header("context"),
-                            format!("pair class index {k} is not a vowel class"),
+                            Message::new(
+                                "pair class index {} is not a vowel class",
+                                vec![Arg::from(k)],
+                            ),
                         ));
                     }
                 }
@@ -337,7 +399,10 @@ impl LanguageTable {
                 _ => {
                     return Err(invalid(
                         Item::Header("context"),
-                        format!("neutral class index {n} is not a vowel class"),
+                        Message::new(
+                            "neutral class index {} is not a vowel class",
+                            vec![Arg::from(n)],
+                        ),
                     ));
                 }
             }
@@ -348,7 +413,10 @@ impl LanguageTable {
         if !missing.is_empty() {
             return Err(invalid(
                 Item::Header("class"),
-                format!("phones of the inventory in no class: {}", missing.join(" ")),
+                Message::new(
+                    "phones of the inventory in no class: {}",
+                    vec![Arg::from(missing.join(" "))],
+                ),
             ));
         }
         for d in crate::phone::DIPHTHONGS {
@@ -363,8 +431,9 @@ impl LanguageTable {
                 if !vowel {
                     return Err(invalid(
                         Item::Header("class"),
-                        format!(
-                            "diphthong {d}: {v} must be in a vowel class (diphthongs play as two vowels)"
+                        Message::new(
+                            "diphthong {}: {} must be in a vowel class (diphthongs play as two vowels)",
+                            vec![Arg::from(d), Arg::from(v)],
                         ),
                     ));
                 }
