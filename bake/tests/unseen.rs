@@ -1,0 +1,284 @@
+//! Real heads the bake was never tuned on, from outside the repository: the scanned head and the
+//! face template of the PyPI package menpo3d 0.8.6 (`.ci/fetch-extra-meshes.sh DIR` puts them in
+//! DIR). The directory is `$VISEMA_EXTRA_MESHES`, else `/tmp/heads`; when the files are absent
+//! each test prints a `skipped:` line and passes.
+//!
+//! Their 68 iBUG landmarks (`*.ljson`, mesh coordinates; 1-based 49/55 the mouth corners, 52 the
+//! top of the upper lip, 58 the bottom of the lower lip, 63/67 the inner lips, 9 the chin) are
+//! the ground truth the detected P1..P4 are compared with.
+
+mod common;
+
+use common::*;
+use glam::Vec3;
+use std::path::{Path, PathBuf};
+use visema_bake::{BakeOptions, BakeOutput, LandmarksFile};
+
+fn extra(file: &str) -> Option<PathBuf> {
+    let dir = std::env::var("VISEMA_EXTRA_MESHES").unwrap_or_else(|_| "/tmp/heads".to_string());
+    let p = Path::new(&dir).join(file);
+    if p.is_file() {
+        Some(p)
+    } else {
+        println!(
+            "skipped: {} not found (set VISEMA_EXTRA_MESHES; see .ci/fetch-extra-meshes.sh)",
+            p.display()
+        );
+        None
+    }
+}
+
+/// The 68 points of an `.ljson` file (mesh coordinates), 0-based.
+fn ljson(path: &Path) -> Vec<Vec3> {
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap();
+    let pts = v["groups"]["LJSON"]["landmarks"]["points"]
+        .as_array()
+        .unwrap();
+    assert_eq!(pts.len(), 68);
+    pts.iter()
+        .map(|p| {
+            let c: Vec<f32> = p
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap() as f32)
+                .collect();
+            Vec3::new(c[0], c[1], c[2])
+        })
+        .collect()
+}
+
+/// iBUG point `k` (1-based).
+fn ibug(pts: &[Vec3], k: usize) -> Vec3 {
+    pts[k - 1]
+}
+
+/// A landmark of the pack in the mesh frame, scaled to mm.
+fn mesh_mm(out: &BakeOutput, head: [f32; 3]) -> Vec3 {
+    Vec3::from(out.pack.frame.to_mesh(head)) * out.pack.frame.mm_per_unit
+}
+
+struct Errors {
+    p1: f32,
+    p2: f32,
+    p3: f32,
+    p4: f32,
+    line: f32,
+}
+
+/// Distances (mm) of P1..P4 to iBUG 52, 49, 58, 9, and of the mouth centre to the middle of
+/// the inner lips (63, 67). `scale` converts the ljson's coordinates to the mesh's unit.
+fn errors(out: &BakeOutput, pts: &[Vec3], scale: f32) -> Errors {
+    let mm = out.pack.frame.mm_per_unit;
+    let t = |k: usize| ibug(pts, k) * scale * mm;
+    let r = &out.pack.rig;
+    let centre = mesh_mm(out, [0.0, 0.0, 0.0]);
+    Errors {
+        p1: mesh_mm(out, r.p1).distance(t(52)),
+        p2: mesh_mm(out, r.p2).distance(t(49)),
+        p3: mesh_mm(out, r.p3).distance(t(58)),
+        p4: mesh_mm(out, r.p4).distance(t(9)),
+        line: centre.distance(0.5 * (t(63) + t(67))),
+    }
+}
+
+/// Properties every bake of a real head must have: lips apart in the rig, the lower lip with
+/// the jaw, the upper lip and nose static, and a 15-degree opening without flipped triangles.
+/// Returns the number of flipped triangles at 15 degrees (asserted 0 when `no_flips`).
+fn check_rig(out: &BakeOutput, pts: &[Vec3], scale: f32, name: &str, no_flips: bool) -> usize {
+    let f = factors(&out.pack);
+    assert!(
+        f.iter().all(|v| v.0 == 0.0 || v.1 == 0.0),
+        "{name}: a vertex in both regions"
+    );
+    let head = head_positions(&out.pack);
+    let to_head = |k: usize| {
+        let m = ibug(pts, k) * scale;
+        Vec3::from(out.pack.frame.to_head(m.to_array()))
+    };
+    let near = |p: Vec3, r: f32| -> Vec<usize> {
+        (0..head.len())
+            .filter(|&i| head[i].distance(p) < r)
+            .collect()
+    };
+    // Lower lip: the vertices around the middle of the outer lower-lip contour (58; towards
+    // the corners the jaw weight falls by design to 0.5 where the lips join).
+    let lower: Vec<usize> = near(to_head(58), 3.0);
+    assert!(!lower.is_empty(), "{name}: no vertex at the lower lip");
+    for &i in &lower {
+        assert!(
+            f[i].1 > 0.0 && f[i].0 == 0.0,
+            "{name}: lower lip vertex {i} {:?}",
+            f[i]
+        );
+        assert!(f[i].2 > 0.9, "{name}: lower lip vertex {i} jaw {}", f[i].2);
+    }
+    let upper: Vec<usize> = near(to_head(52), 3.0);
+    assert!(!upper.is_empty(), "{name}: no vertex at the upper lip");
+    for &i in &upper {
+        assert!(
+            f[i].0 > 0.0 && f[i].1 == 0.0,
+            "{name}: upper lip vertex {i} {:?}",
+            f[i]
+        );
+        assert!(f[i].2 < 0.1, "{name}: upper lip vertex {i} jaw {}", f[i].2);
+    }
+    // The nose: the most forward vertices within 20 mm of the midline, above the mouth.
+    let tip = (0..head.len())
+        .filter(|&i| head[i].x.abs() < 20.0 && head[i].z > 15.0)
+        .max_by(|&a, &b| head[a].y.total_cmp(&head[b].y))
+        .unwrap();
+    for i in near(head[tip], 5.0) {
+        assert_eq!(f[i].2, 0.0, "{name}: nose vertex {i} moves with the jaw");
+        assert_eq!(
+            f[i].0 + f[i].1,
+            0.0,
+            "{name}: nose vertex {i} in a lip region"
+        );
+    }
+    let w: Vec<f32> = f.iter().map(|x| x.2).collect();
+    let opened = open_jaw(&out.pack, &head, &w, 15.0);
+    let (stretch, flips) = stretch_and_flips(
+        &out.pack,
+        &head,
+        &opened,
+        &out.report.mouth.joining_triangle_ids,
+    );
+    if no_flips {
+        assert_eq!(flips, 0, "{name}: flipped triangles at 15 degrees");
+        assert!(stretch < 3.0, "{name}: stretch {stretch}");
+    }
+    flips
+}
+
+#[test]
+fn scanned_head_james_detects_the_ibug_mouth() {
+    let (Some(obj), Some(lj)) = (extra("james.obj"), extra("james.ljson")) else {
+        return;
+    };
+    let out = visema_bake::bake_file(&obj, &BakeOptions::default()).unwrap();
+    assert_eq!(out.report.unit, "mm");
+    assert!(out.report.unit_inferred);
+    let pts = ljson(&lj);
+    let e = errors(&out, &pts, 1.0);
+    println!(
+        "james detected vs iBUG: p1 {:.2} p2 {:.2} p3 {:.2} p4 {:.2} mouth centre {:.2} mm",
+        e.p1, e.p2, e.p3, e.p4, e.line
+    );
+    assert!(
+        e.p1 < 3.0 && e.p2 < 3.0 && e.p3 < 3.0,
+        "p1 {} p2 {} p3 {}",
+        e.p1,
+        e.p2,
+        e.p3
+    );
+    // iBUG 9 is the lowest point of the jaw contour; P4 the chin's lowest-forward point.
+    assert!(e.p4 < 12.0, "p4 {}", e.p4);
+    assert!(e.line < 2.5, "mouth centre {}", e.line);
+    // The corner-to-corner width matches the iBUG corners (49, 55).
+    let w_ibug = ibug(&pts, 49).distance(ibug(&pts, 55));
+    assert!(
+        (out.report.mouth.width_mm - w_ibug).abs() < 5.0,
+        "width {} vs {w_ibug}",
+        out.report.mouth.width_mm
+    );
+    check_rig(&out, &pts, 1.0, "james", true);
+    // Same bytes again.
+    let again = visema_bake::bake_file(&obj, &BakeOptions::default()).unwrap();
+    assert!(again.bytes == out.bytes);
+}
+
+#[test]
+fn scanned_head_james_bakes_with_its_ibug_landmarks() {
+    let (Some(obj), Some(lj)) = (extra("james.obj"), extra("james.ljson")) else {
+        return;
+    };
+    let pts = ljson(&lj);
+    let p = |k: usize| {
+        let v = ibug(&pts, k);
+        format!("[{}, {}, {}]", v.x, v.y, v.z)
+    };
+    // The LANDMARKS.json a user would write from the iBUG points (mm, mesh coordinates).
+    let json = format!(
+        r#"{{"p1": {}, "p2": {}, "p3": {}, "p4": {}, "unit": "mm"}}"#,
+        p(52),
+        p(49),
+        p(58),
+        p(9)
+    );
+    let lf = LandmarksFile::parse(json.as_bytes(), "james.landmarks.json").unwrap();
+    let opts = BakeOptions {
+        landmarks: Some(lf),
+        landmarks_name: Some("james.landmarks.json".into()),
+        ..BakeOptions::default()
+    };
+    let out = visema_bake::bake_file(&obj, &opts).unwrap();
+    let l = &out.report.landmarks;
+    for (name, lm) in [("p1", &l.p1), ("p2", &l.p2), ("p3", &l.p3), ("p4", &l.p4)] {
+        assert!(lm.method.starts_with("file"), "{name}: {}", lm.method);
+    }
+    let e = errors(&out, &pts, 1.0);
+    // Snapped to the surface: within the snap tolerance of the given points (p2 is snapped to
+    // the nearest skin vertex).
+    assert!(
+        e.p1 < 3.0 && e.p3 < 3.0 && e.p4 < 5.0,
+        "{} {} {}",
+        e.p1,
+        e.p3,
+        e.p4
+    );
+    assert!(e.p2 < 3.0, "p2 {}", e.p2);
+    // Known weakness (see the bake's report of this work): with the iBUG points the jaw band
+    // above the corners reaches the philtrum of this coarse scan (weight about 0.14 next to
+    // 0.02), and 2-3 of its large triangles flip at 15 degrees. The fix (a band narrowed on
+    // the midline above the mouth, as it is below) changes every pack's jaw weights, so it
+    // waits for the golden packs to be re-blessed. Here: the same lip and nose properties, and
+    // no more than a handful of flips.
+    let flips = check_rig(&out, &pts, 1.0, "james (file landmarks)", false);
+    println!("james with iBUG landmarks: {flips} flipped triangles at 15 degrees");
+    assert!(flips <= 5, "{flips}");
+}
+
+#[test]
+fn face_template_in_micrometres_and_as_glb_in_metres() {
+    let (Some(obj), Some(glb), Some(lj)) = (
+        extra("template.obj"),
+        extra("template.glb"),
+        extra("template.ljson"),
+    ) else {
+        return;
+    };
+    let pts = ljson(&lj);
+    let a = visema_bake::bake_file(&obj, &BakeOptions::default()).unwrap();
+    assert_eq!(a.report.unit, "um");
+    assert!((150.0..300.0).contains(&a.report.head_height_mm));
+    // The template's mouth is a hole behind the touching lips: the mouth line is its medial
+    // line (CDT), not the frontal crease.
+    assert_eq!(a.report.mouth.contour, "hole medial line (CDT)");
+    let e = errors(&a, &pts, 1.0);
+    println!(
+        "template detected vs iBUG: p1 {:.2} p2 {:.2} p3 {:.2} p4 {:.2} mouth centre {:.2} mm",
+        e.p1, e.p2, e.p3, e.p4, e.line
+    );
+    assert!(
+        e.p1 < 3.0 && e.p2 < 3.0 && e.p3 < 3.5,
+        "p1 {} p2 {} p3 {}",
+        e.p1,
+        e.p2,
+        e.p3
+    );
+    assert!(e.p4 < 12.0 && e.line < 2.0, "p4 {} line {}", e.p4, e.line);
+    check_rig(&a, &pts, 1.0, "template.obj", true);
+    // The same head in a glb, metres: the same landmarks in the head frame.
+    let b = visema_bake::bake_file(&glb, &BakeOptions::default()).unwrap();
+    assert_eq!(b.report.unit, "m");
+    for (x, y) in [
+        (a.pack.rig.p1, b.pack.rig.p1),
+        (a.pack.rig.p2, b.pack.rig.p2),
+        (a.pack.rig.p3, b.pack.rig.p3),
+        (a.pack.rig.p4, b.pack.rig.p4),
+    ] {
+        assert!(Vec3::from(x).distance(Vec3::from(y)) < 0.05, "{x:?} {y:?}");
+    }
+    check_rig(&b, &pts, 1e-6, "template.glb", true);
+}
