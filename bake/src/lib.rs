@@ -7,7 +7,7 @@
 //!
 //! ## Stages (one module each, plain data between them)
 //! [`load`] → [`frame`] → [`landmarks`] (with [`surface`] ray casts) → [`mouthline`] →
-//! [`regions`] (with [`topology`]) → [`jaw`] → [`pack`] → [`preview`] / [`report`].
+//! [`contour`] (mouth holes, spade CDT) → [`regions`] (with [`topology`]) → [`jaw`] → [`pack`] → [`preview`] / [`report`].
 //!
 //! ## API
 //! ```no_run
@@ -34,7 +34,7 @@
 //!
 //! ## Stage times
 //! [`Report::stages`] holds the wall time of each stage in ms (`load`, `frame`, `bvh`,
-//! `landmarks`, `mouthline`, `topology`, `regions`, `jaw`, `pack`, and `preview` when the CLI
+//! `landmarks`, `mouthline`, `topology`, `contour`, `regions`, `jaw`, `pack`, and `preview` when the CLI
 //! renders one). About 1.7 s in all for 1.2 million triangles on 2 cores (release build).
 //!
 //! Cost: O(n log n) in the vertex and triangle count (BVH build, weld sort, Dijkstra over the

@@ -8,7 +8,7 @@ use serde::Serialize;
 /// Wall time of one stage.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StageTime {
-    /// Stage name (`load`, `frame`, `bvh`, `landmarks`, `mouthline`, `topology`, `regions`,
+    /// Stage name (`load`, `frame`, `bvh`, `landmarks`, `mouthline`, `topology`, `contour`, `regions`,
     /// `jaw`, `pack`, `preview`).
     pub stage: String,
     /// Milliseconds.
