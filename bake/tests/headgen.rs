@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 use std::path::PathBuf;
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use visema_bake::headgen::{self, Head, HeadParams, Mesh, skin};
 
 fn assets() -> PathBuf {
@@ -395,33 +395,218 @@ fn the_head_has_adult_proportions() {
     assert!((0.003..0.007).contains(&lm.p1[1]) && (0.003..0.007).contains(&-lm.p3[1]));
 }
 
+/// Skin vertices and triangles in millimetres, split by the ring parameter: the cavity (rings
+/// before the slit's inner edge), the slit (its two edges and between), and the outer skin
+/// (from the slit's front edge on: lips, face and head).
+struct SkinParts {
+    pos: Vec<DVec3>,
+    cavity: Vec<usize>,
+    slit: Vec<DVec3>,
+    outer: Vec<[DVec3; 3]>,
+}
+
+fn skin_parts(head: &Head) -> SkinParts {
+    let skin = &head.part("skin").unwrap().mesh;
+    let lay = &head.skin_layout;
+    let pos: Vec<DVec3> = skin.positions.iter().map(|p| mm(*p)).collect();
+    // Vertex 0 is the cavity's pole, the last one the head's.
+    let u_of = |i: usize| -> f64 {
+        if i == 0 {
+            0.0
+        } else if i > lay.rings * lay.columns {
+            skin::U_MAX
+        } else {
+            lay.ring_u[(i - 1) / lay.columns]
+        }
+    };
+    let cavity = (0..pos.len())
+        .filter(|&i| u_of(i) < skin::KEY_SLIT_BACK)
+        .collect();
+    let slit = (0..pos.len())
+        .filter(|&i| (skin::KEY_SLIT_BACK..=skin::KEY_SLIT_FRONT).contains(&u_of(i)))
+        .map(|i| pos[i])
+        .collect();
+    let outer = skin
+        .triangles
+        .iter()
+        .filter(|t| t.iter().all(|&i| u_of(i as usize) >= skin::KEY_SLIT_FRONT))
+        .map(|t| t.map(|i| pos[i as usize]))
+        .collect();
+    SkinParts {
+        pos,
+        cavity,
+        slit,
+        outer,
+    }
+}
+
+fn mm(p: [f32; 3]) -> DVec3 {
+    DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])) * 1000.0
+}
+
+/// Distance from `p` to the nearest of `tris` (mm), skipping triangles whose bounding sphere is
+/// farther than the best so far.
+fn nearest(p: DVec3, tris: &[[DVec3; 3]], spheres: &[(DVec3, f64)]) -> f64 {
+    let mut best = f64::INFINITY;
+    for (t, (c, r)) in tris.iter().zip(spheres) {
+        if p.distance(*c) - r < best {
+            let f = |q: DVec3| q.as_vec3();
+            let d = point_triangle_distance(f(p), f(t[0]), f(t[1]), f(t[2]));
+            best = best.min(f64::from(d));
+        }
+    }
+    best
+}
+
+fn bounding_spheres(tris: &[[DVec3; 3]]) -> Vec<(DVec3, f64)> {
+    tris.iter()
+        .map(|t| {
+            let c = (t[0] + t[1] + t[2]) / 3.0;
+            (c, t.iter().map(|q| q.distance(c)).fold(0.0, f64::max))
+        })
+        .collect()
+}
+
+/// The mouth cavity is a real cavity behind the lips: away from the lips, its wall is separated
+/// from the outer skin by thick tissue (the cheeks, the chin, the upper lip), so that the jaw's
+/// motion, which moves the cavity's floor a little more than the face in front of it, cannot
+/// push the wall through the face. (A cavity wall within a few millimetres of the skin under
+/// the mouth corners showed through the face as dark patches when the mouth opened.)
+#[test]
+fn the_mouth_cavity_lies_well_inside_the_face() {
+    let head = default_head();
+    let parts = skin_parts(&head);
+    let spheres = bounding_spheres(&parts.outer);
+    let (mut near_min, mut far_min) = (f64::INFINITY, f64::INFINITY);
+    let (mut near_n, mut far_n) = (0, 0);
+    for &i in &parts.cavity {
+        let p = parts.pos[i];
+        let to_slit = parts
+            .slit
+            .iter()
+            .map(|q| q.distance(p))
+            .fold(f64::INFINITY, f64::min);
+        if to_slit < 6.0 {
+            // The lips themselves: thin by nature.
+            continue;
+        }
+        let d = nearest(p, &parts.outer, &spheres);
+        assert!(
+            d >= 5.0,
+            "cavity vertex {i} at {p:?} mm, {to_slit:.1} mm from the slit, is {d:.2} mm under the \
+             outer skin"
+        );
+        near_min = near_min.min(d);
+        near_n += 1;
+        if to_slit >= 12.0 {
+            // Cheeks, chin, palate and floor: at least 8 mm of tissue.
+            assert!(
+                d >= 8.0,
+                "cavity vertex {i} at {p:?} mm is {d:.2} mm under the outer skin"
+            );
+            far_min = far_min.min(d);
+            far_n += 1;
+        }
+    }
+    eprintln!(
+        "cavity to outer skin: min {near_min:.2} mm over {near_n} vertices 6 mm from the slit, \
+         {far_min:.2} mm over {far_n} 12 mm from it"
+    );
+    assert!(near_n > 1000 && far_n > 500, "{near_n} {far_n}");
+
+    // The inner lips roll inward from the slit's inner edge: on both midlines, ring after ring
+    // into the mouth, the surface moves away from the mouth line and backward, up to the fornix
+    // in front of the teeth.
+    let up = std::f64::consts::FRAC_PI_2;
+    for (phi, sign) in [(up, 1.0), (3.0 * up, -1.0)] {
+        let mut prev = skin::Ring::at(skin::KEY_SLIT_BACK).point(phi);
+        for k in 1..=20 {
+            let u = skin::KEY_SLIT_BACK - 3.0 * f64::from(k) / 20.0;
+            let p = skin::Ring::at(u).point(phi);
+            assert!(
+                sign * (p.y - prev.y) > 0.0 && p.z < prev.z,
+                "phi {phi}: the inner lip at u = {u} does not roll inward: {prev:?} -> {p:?}"
+            );
+            prev = p;
+        }
+        let edge = skin::Ring::at(skin::KEY_SLIT_BACK).point(phi);
+        assert!(
+            sign * (prev.y - edge.y) > 10.0,
+            "fornix only {} mm from the slit",
+            prev.y - edge.y
+        );
+    }
+}
+
+/// Around the mouth, within the mouth's width and height, the face is not sunken: no outer
+/// skin beyond the vermilion lies more than 10 mm behind the lips' front (0.3 mouth widths minus
+/// 6 mm), so that whatever a viewer sees that deep inside that window is the inside of the
+/// mouth, also when the jaw's rotation carries the face under the lips a few millimetres back.
+/// (Renderers, visema-play's among them, shade skin that deep behind the lips there as the
+/// mouth's interior.)
+#[test]
+fn the_face_around_the_mouth_is_not_sunken() {
+    let head = default_head();
+    let skin = &head.part("skin").unwrap().mesh;
+    let lay = &head.skin_layout;
+    let lm = head.landmarks;
+    let w = 2.0 * lm.p2[0].abs() * 1e3;
+    let lip_front = lm.p1[2].max(lm.p3[2]) * 1e3;
+    let centre_y = 0.5 * (lm.p1[1] + lm.p3[1]) * 1e3;
+    let limit = 0.3 * w - 6.0;
+    let mut deepest = f64::NEG_INFINITY;
+    let mut n = 0;
+    for k in (0..lay.rings).filter(|&k| lay.ring_u[k] > skin::KEY_VERMILION + 1.5) {
+        for j in 0..lay.columns {
+            let p = mm(skin.positions[lay.vertex(k, j)]);
+            // The front of the face only (the back of the head is behind the whole face).
+            if p.x.abs() < 0.45 * w && (p.y - centre_y).abs() < 0.45 * w && p.z > -60.0 {
+                let behind = lip_front - p.z;
+                assert!(
+                    behind < limit,
+                    "face skin at {p:?} mm is {behind:.1} mm behind the lips' front"
+                );
+                deepest = deepest.max(behind);
+                n += 1;
+            }
+        }
+    }
+    eprintln!("deepest face skin around the mouth: {deepest:.1} mm behind the lips' front");
+    assert!(n > 200, "{n} vertices in the window");
+}
+
 #[test]
 fn teeth_and_tongue_sit_inside_the_mouth() {
     let head = default_head();
     let skin = &head.part("skin").unwrap().mesh;
+    let parts = skin_parts(&head);
+    let all: Vec<[DVec3; 3]> = skin
+        .triangles
+        .iter()
+        .map(|t| t.map(|i| parts.pos[i as usize]))
+        .collect();
+    let spheres = bounding_spheres(&all);
     for name in ["upper_teeth", "lower_teeth", "tongue"] {
         let m = &head.part(name).unwrap().mesh;
-        let (mut total, mut in_air) = (0, 0);
-        for (i, p) in m.positions.iter().enumerate().step_by(5) {
+        let mut clearance = f64::INFINITY;
+        for (i, p) in m.positions.iter().enumerate().step_by(3) {
             let hits = probe_directions().map(|d| crossings(v(*p), d, skin));
             // Enclosed by the skin in every direction: nothing pokes out through the lips,
-            // cheeks or chin.
+            // cheeks or chin ...
             assert!(
                 hits.iter().all(|&h| h > 0),
                 "{name} vertex {i} at {p:?} is outside the head: {hits:?}"
             );
-            total += 1;
-            // And in the cavity's air (an even number of crossings), not buried in the tissue,
-            // so that an open mouth shows it.
-            if hits[0] % 2 == 0 {
-                in_air += 1;
-            }
+            // ... and in the cavity's air (an even number of crossings), not buried in the
+            // tissue, so that an open mouth shows it.
+            assert!(
+                hits.iter().all(|&h| h % 2 == 0),
+                "{name} vertex {i} at {p:?} is inside the tissue: {hits:?}"
+            );
+            clearance = clearance.min(nearest(mm(*p), &all, &spheres));
         }
-        eprintln!("{name}: {in_air} of {total} in the cavity");
-        assert!(
-            in_air * 10 >= total * 8,
-            "{name}: only {in_air} of {total} sampled vertices in the cavity"
-        );
+        eprintln!("{name}: {clearance:.2} mm from the cavity wall");
+        assert!(clearance > 1.0, "{name} touches the cavity wall");
     }
     // Upper teeth above the lower ones at the front, both behind the lips.
     let front_y = |name: &str| {

@@ -195,9 +195,7 @@ const TONGUE_SHARE: f64 = 0.015;
 
 /// The stomion in the design frame: midway between the two lips at the front of the slit.
 fn design_stomion() -> DVec3 {
-    let r = skin::Ring::at(skin::KEY_SLIT_FRONT);
-    let q = std::f64::consts::FRAC_PI_2;
-    0.5 * (r.point(q) + r.point(3.0 * q))
+    skin::stomion()
 }
 
 /// The jaw joint in the design frame (mm): on the midline, 25 mm above the mouth line and 92 mm

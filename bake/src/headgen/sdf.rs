@@ -137,6 +137,10 @@ pub fn field(p: DVec3) -> f64 {
         // Soft cheeks beside the mouth and below the cheekbones.
         let c = v(s * 34.0, 18.0, -24.0);
         d = union_near(d, p, c, 22.0, 14.0, || ellipsoid(p, c, v(20.0, 22.0, 17.0)));
+        // The soft tissue below and beside the mouth corners, over the canine roots and the
+        // depressor muscles: without it the face under the corners falls away toward the chin.
+        let c = v(s * 20.0, -17.0, -18.0);
+        d = union_near(d, p, c, 14.0, 12.0, || ellipsoid(p, c, v(14.0, 12.0, 10.0)));
     }
     // Brow ridge and forehead front.
     let c = v(0.0, 85.0, -17.0);
