@@ -34,6 +34,9 @@ pub const BAND_UP: f32 = 0.4;
 pub const BAND_DOWN: f32 = 0.45;
 /// The same on the midline, where the face under the lower lip moves with the jaw.
 pub const BAND_DOWN_MID: f32 = 0.15;
+/// The band above the corner on the midline: narrow, so that the philtrum and the nose stay
+/// static (a wide band there folds the upper lip of coarse scans at a 15-degree opening).
+pub const BAND_UP_MID: f32 = 0.15;
 
 /// What the jaw weights are computed from (working coordinates, mm).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,7 +81,8 @@ impl JawModel {
         // jaw) and widens to its full width at the corners and beyond, smoothly in |x|.
         let u = (p.x - self.origin.x).abs() / self.half_width.max(1e-6);
         let down = BAND_DOWN_MID + (BAND_DOWN - BAND_DOWN_MID) * smoothstep(u);
-        let (du, dd) = (BAND_UP * w / rc, down * w / rc);
+        let up = BAND_UP_MID + (BAND_UP - BAND_UP_MID) * smoothstep(u);
+        let (du, dd) = (up * w / rc, down * w / rc);
         let phi = (p.z - t.z).atan2(p.y - t.y);
         // Two smoothstep halves meeting at 0.5 with zero slope at the corner's angle: C1.
         let band = if phi <= phi_c {

@@ -228,15 +228,10 @@ fn scanned_head_james_bakes_with_its_ibug_landmarks() {
         e.p4
     );
     assert!(e.p2 < 3.0, "p2 {}", e.p2);
-    // Known weakness (see the bake's report of this work): with the iBUG points the jaw band
-    // above the corners reaches the philtrum of this coarse scan (weight about 0.14 next to
-    // 0.02), and 2-3 of its large triangles flip at 15 degrees. The fix (a band narrowed on
-    // the midline above the mouth, as it is below) changes every pack's jaw weights, so it
-    // waits for the golden packs to be re-blessed. Here: the same lip and nose properties, and
-    // no more than a handful of flips.
-    let flips = check_rig(&out, &pts, 1.0, "james (file landmarks)", false);
-    println!("james with iBUG landmarks: {flips} flipped triangles at 15 degrees");
-    assert!(flips <= 5, "{flips}");
+    // With the iBUG points the corners sit a little higher than the detected ones; the jaw
+    // band above the corners is narrowed on the midline (`jaw::BAND_UP_MID`) so that it does
+    // not reach the philtrum of this coarse scan, where a wider band folded 2-3 triangles.
+    check_rig(&out, &pts, 1.0, "james (file landmarks)", true);
 }
 
 #[test]
