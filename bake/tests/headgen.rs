@@ -591,10 +591,11 @@ fn teeth_and_tongue_sit_inside_the_mouth() {
         let mut clearance = f64::INFINITY;
         for (i, p) in m.positions.iter().enumerate().step_by(3) {
             let hits = probe_directions().map(|d| crossings(v(*p), d, skin));
-            // Enclosed by the skin in every direction: nothing pokes out through the lips,
-            // cheeks or chin ...
+            // Enclosed by the skin: nothing pokes out through the lips, cheeks or chin. The only
+            // way out of the cavity is forward, through the slit between the lips (probe 4
+            // points forward and may leave through it) ...
             assert!(
-                hits.iter().all(|&h| h > 0),
+                hits.iter().enumerate().all(|(k, &h)| h > 0 || k == 4),
                 "{name} vertex {i} at {p:?} is outside the head: {hits:?}"
             );
             // ... and in the cavity's air (an even number of crossings), not buried in the

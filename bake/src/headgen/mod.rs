@@ -14,9 +14,11 @@
 //! The origin is the stomion, the front of the slit between the lips on the midline.
 //!
 //! Proportions (mm; typical adult values): 209 from the chin point P4 to the vertex, breadth 156
-//! at the ears, 218 from the nose tip to the back of the head; mouth width 53 (corner to corner);
-//! upper vermilion 8.5 tall, lower 10, both about 12 thick front to back; the slit 0.8 mm wide at
-//! rest and 5.5 mm deep; teeth 11 mm behind the stomion. See [`Landmarks`] for the fiducial points.
+//! at the ears, 218 from the nose tip to the back of the head; mouth width 54 (corner to corner);
+//! upper vermilion 9 tall on the midline and 10.5 at the peaks of its Cupid's bow, lower 10-12,
+//! both about 12 thick front to back; the slit 0.8 mm wide at rest and 5.5 mm deep; teeth 11 mm
+//! behind the stomion; at least 8 mm of tissue between the mouth cavity and the outer skin away
+//! from the lips; neck 90 mm wide. See [`Landmarks`] for the fiducial points.
 //!
 //! Resolution follows [`HeadParams::triangles`]; the output is a deterministic function of the
 //! parameters (same parameters, same bytes on every platform: transcendental functions come from
@@ -93,9 +95,9 @@ pub struct Part {
 /// the jaw joint.
 ///
 /// Values of the construction (mm, origin at the stomion; they do not depend on the resolution):
-/// P1 (0, 4.5, 4.9), P3 (0, -5.4, 4.0), P2 (-26.6, -0.8, -8.3), P4 (0, -30.4, 1.9) and the TMJ at
-/// (0, 25, -92): 25.8 mm above and 83.7 mm behind the mouth corners (adult range about 20-30 mm
-/// above and 80-100 mm behind). Mouth width 53 mm.
+/// P1 (0, 4.8, 5.8), P3 (0, -5.4, 4.0), P2 (-27.1, -1.5, -6.9), P4 (0, -30.4, 1.9) and the TMJ at
+/// (0, 25, -92): 26.5 mm above and 85.1 mm behind the mouth corners (adult range about 20-30 mm
+/// above and 80-100 mm behind). Mouth width 54 mm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Landmarks {
     /// P1: middle of the upper lip, on the vermilion's most prominent line (labrale superius).

@@ -96,7 +96,7 @@ fn union_near(
 }
 
 /// Eyeball centre of the subject's left eye (+x), design frame, mm (the right one mirrors it).
-pub const EYE_CENTRE: DVec3 = DVec3::new(32.0, 66.0, -22.0);
+pub const EYE_CENTRE: DVec3 = DVec3::new(32.0, 66.0, -20.0);
 
 /// The skin field at `p` (design frame, mm): negative inside the head.
 ///
@@ -124,7 +124,7 @@ pub fn field(p: DVec3) -> f64 {
     // Neck stub, rounded at its cut.
     d = smin(
         d,
-        neck_cylinder(p, v(0.0, -45.0, -88.0), 50.0, 54.0, 72.0, 12.0),
+        neck_cylinder(p, v(0.0, -45.0, -92.0), 45.0, 48.0, 72.0, 12.0),
         16.0,
     );
     // Chin prominence.
@@ -133,14 +133,18 @@ pub fn field(p: DVec3) -> f64 {
     for s in [-1.0, 1.0] {
         // Cheekbones.
         let c = v(s * 46.0, 50.0, -30.0);
-        d = union_near(d, p, c, 18.0, 10.0, || ellipsoid(p, c, v(18.0, 11.0, 15.0)));
+        d = union_near(d, p, c, 18.0, 15.0, || ellipsoid(p, c, v(18.0, 11.0, 15.0)));
         // Soft cheeks beside the mouth and below the cheekbones.
         let c = v(s * 34.0, 18.0, -24.0);
-        d = union_near(d, p, c, 22.0, 14.0, || ellipsoid(p, c, v(20.0, 22.0, 17.0)));
+        d = union_near(d, p, c, 22.0, 18.0, || ellipsoid(p, c, v(20.0, 22.0, 17.0)));
         // The soft tissue below and beside the mouth corners, over the canine roots and the
         // depressor muscles: without it the face under the corners falls away toward the chin.
         let c = v(s * 20.0, -17.0, -18.0);
         d = union_near(d, p, c, 14.0, 12.0, || ellipsoid(p, c, v(14.0, 12.0, 10.0)));
+        // The masseter and the buccal fat behind the cheeks: fills the hollow between the
+        // cheek, the jaw and the ear.
+        let c = v(s * 40.0, 3.0, -44.0);
+        d = union_near(d, p, c, 16.0, 12.0, || ellipsoid(p, c, v(8.0, 16.0, 16.0)));
     }
     // Brow ridge and forehead front.
     let c = v(0.0, 85.0, -17.0);
@@ -155,17 +159,17 @@ pub fn field(p: DVec3) -> f64 {
         // Orbit: a soft hollow around the eye, under the brow.
         d = smax(
             d,
-            -ellipsoid(p, e + v(0.0, 1.0, 14.0), v(18.0, 11.5, 7.5)),
-            8.0,
+            -ellipsoid(p, e + v(0.0, 1.0, 16.5), v(17.0, 11.0, 7.0)),
+            10.0,
         );
         // Eyelids: a shell 1.2 mm over the eyeball ...
         d = smin(d, (p - e).length() - 13.2, 4.0);
         // ... opened by the almond-shaped palpebral fissure, which shows the eyeball.
-        let fissure = ellipsoid(p, e + v(0.0, 0.5, 12.0), v(13.0, 4.6, 7.0));
+        let fissure = ellipsoid(p, e + v(0.0, -0.6, 12.0), v(13.5, 4.9, 7.0));
         d = smax(d, -fissure, 1.2);
     }
     // Nose: bridge, tip, lower dorsum and the two alae, blended into one.
-    d = union_near(d, p, v(0.0, 48.0, 2.0), 40.0, 6.0, || {
+    d = union_near(d, p, v(0.0, 48.0, 2.0), 40.0, 8.0, || {
         let bridge = capsule(p, v(0.0, 71.0, -9.0), v(0.0, 36.0, 11.5), 6.0);
         let tip = ellipsoid(p, v(0.0, 32.5, 12.0), v(9.0, 8.5, 9.5));
         let mut nose = smin(bridge, tip, 7.0);
@@ -182,7 +186,13 @@ pub fn field(p: DVec3) -> f64 {
                 8.0,
             );
         }
-        nose
+        // The columella and the nose's base, sloping into the upper lip: no deep, downward
+        // facing crease under the nose.
+        smin(
+            nose,
+            ellipsoid(p, v(0.0, 24.0, 3.0), v(12.0, 5.0, 8.0)),
+            6.0,
+        )
     });
     // Ears: flattened lobes on the sides, in front of which sits the jaw joint.
     for s in [-1.0, 1.0] {

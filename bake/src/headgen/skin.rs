@@ -77,9 +77,9 @@ pub const FACE_KEYS: [[f64; CHANNELS]; 15] = [
     [29.2, 0.4, -0.4, -5.5, -5.5, -6.0, 0.3, 0.6, 2.0],
     [29.2, 0.4, -0.4, 0.0, 0.0, -2.5, 0.3, 0.6, 2.0],
     // 10-12: the vermilion, curling out and up to its most prominent line and to its border.
-    [29.6, 1.6, -1.6, 3.4, 2.4, -1.2, 0.4, 0.5, 1.8],
-    [30.3, 4.5, -5.0, 5.0, 3.6, -0.5, 0.55, 0.5, 1.8],
-    [31.3, 8.5, -10.0, 3.8, 1.0, 0.0, 0.7, 0.6, 1.6],
+    [29.6, 1.6, -1.6, 3.8, 2.4, -1.2, 0.4, 0.5, 1.8],
+    [30.3, 4.8, -5.0, 5.9, 3.6, -0.5, 0.55, 0.5, 1.8],
+    [31.3, 9.0, -10.0, 4.6, 1.0, 0.0, 0.7, 0.6, 1.6],
     // 13-14: skin of the upper lip (philtrum) and the labiomental fold, fading into the face.
     [34.5, 13.0, -15.0, 2.8, -1.8, 0.0, 0.85, 0.8, 1.3],
     [41.0, 20.0, -22.0, 1.2, -0.5, 0.0, 1.0, 1.0, 1.1],
@@ -237,11 +237,34 @@ impl FaceRing {
         // lower the mouth region's sides to keep the mouth line level.
         let side = ((x / 29.2) * (x / 29.2)).min(1.2);
         let level = -CORNER_DROP * side * (1.0 - smoothstep(13.0, 16.0, self.u));
-        let y = if upper { self.yu } else { self.yl } * abs_pow(s, self.p) + level;
+        let mut y = if upper { self.yu } else { self.yl } * abs_pow(s, self.p) + level;
         let side = if upper { self.du } else { self.dl };
-        let delta = self.dc + (side - self.dc) * abs_pow(s, self.q);
+        let mut delta = self.dc + (side - self.dc) * abs_pow(s, self.q);
+        if upper {
+            let (dy, dz) = upper_lip_relief(x, self.u);
+            y += dy;
+            delta += dz;
+        }
         base_point(x, y) + DVec3::Z * delta
     }
+}
+
+/// Relief of the upper lip at tangent-plane `x` (mm) on the ring `u`: `(dy, dz)` (mm) added to the
+/// ring's height and depth.
+///
+/// * Cupid's bow: the vermilion border (the ring at `u` about 12.2, where the colour turns from
+///   lip to skin) rises into two peaks 6.5 mm either side of the midline and dips between them;
+///   the rings around it follow, fading out toward the vermilion's prominent line and the nose.
+/// * Philtrum: two columns, 0.9 mm high, run from the bow's peaks up toward the nose, converging
+///   (from 6 to 4 mm off the midline), with a groove on the midline between them.
+fn upper_lip_relief(x: f64, u: f64) -> (f64, f64) {
+    let gauss = |t: f64| libm::exp(-t * t);
+    let bow_w = smoothstep(10.6, 11.9, u) * (1.0 - smoothstep(12.9, 14.6, u));
+    let bow = bow_w * (1.7 * gauss((x.abs() - 6.5) / 4.5) - 0.4 * gauss(x / 3.0));
+    let ph_w = smoothstep(11.9, 12.6, u) * (1.0 - smoothstep(13.6, 14.8, u));
+    let col_x = 6.0 - 2.0 * smoothstep(12.2, 14.5, u);
+    let philtrum = ph_w * (0.9 * gauss((x.abs() - col_x) / 2.2) - 0.5 * gauss(x / 2.0));
+    (bow, philtrum)
 }
 
 /// The channels of a cavity ring (mm from the stomion).
