@@ -72,7 +72,9 @@ impl PhoneIndex {
             return Lookup::Diphthong(d.0, d.1);
         }
         // Not NFC (e.g. espeak-ng writes `u` + U+0303): compose the nasal vowels and retry.
-        if label.contains('\u{303}') {
+        // U+0303 is the bytes CC 83 in UTF-8 (a byte test: `contains(char)` would link a
+        // substring searcher).
+        if label.as_bytes().windows(2).any(|w| w == [0xCC, 0x83]) {
             let composed = compose_tilde(label);
             if composed != label {
                 return self.lookup(table, &composed);

@@ -13,7 +13,9 @@
 //!   lip factors and with a full (`w = 1`) or blended (`0 < w < 1`) jaw weight. Each group is
 //!   a structure of arrays (one contiguous `f32` array per coordinate and coefficient) run by
 //!   a loop specialised at compile time, so the compiler vectorises it; results go to stack
-//!   buffers of [`CHUNK`] lanes, then to the caller's buffers at the vertices' indices.
+//!   buffers of [`CHUNK`] lanes, then to the caller's buffers at the vertices' indices. (The
+//!   wasm32 build, optimised for size, keeps one shared copy of the loop that tests the group's
+//!   mode per lane: same operations, same bits, a seventh of the code.)
 //! * **Normals without square roots.** Normals are normalised once at load (`n̂ = n/|n|`;
 //!   `normalize(n + w(Rn - n))` is the same for `n` and `n̂`). With `w = 1` the result is
 //!   `R n̂`, already unit (R is a rotation): no normalisation. With `0 < w < 1`,
@@ -260,26 +262,93 @@ fn inv_sqrt_1p(e: f32) -> f32 {
     1.0 + e * (-0.5 + e * (0.375 + e * (-0.3125 + e * (0.273_437_5 + e * -0.246_093_75))))
 }
 
-/// One group, [`CHUNK`] lanes at a time. `LIP`: add the lip displacement; `JAW`: apply the
-/// jaw and write normals (else only positions are written); `FULL`: `w = 1`; `POLY`: the
-/// blended normal's `1/sqrt` by the polynomial.
+/// Which arithmetic a group needs. `lip`: add the lip displacement; `jaw`: apply the jaw and
+/// write normals (else only positions are written); `full`: `w = 1`; `poly`: the blended
+/// normal's `1/sqrt` by the polynomial.
+#[derive(Clone, Copy)]
+struct Mode {
+    lip: bool,
+    jaw: bool,
+    full: bool,
+    poly: bool,
+}
+
+/// One group, [`CHUNK`] lanes at a time, in the mode `LIP, JAW, FULL, POLY` (see [`Mode`]).
+///
+/// Native builds get one copy of the loop per mode, the mode known at compile time, so each
+/// copy is branch-free and vectorised. The wasm build (the size-optimised runtime) shares
+/// one copy with the mode tested per lane: the same operations in the same order, so the same
+/// bits, in about a seventh of the code.
+#[cfg(not(target_arch = "wasm32"))]
 fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
     g: &Group,
     f: &FrameConsts,
     positions: &mut [[f32; 3]],
     normals: &mut [[f32; 3]],
 ) {
+    let mode = Mode {
+        lip: LIP,
+        jaw: JAW,
+        full: FULL,
+        poly: POLY,
+    };
+    run_mode(g, f, positions, normals, mode);
+}
+
+/// See the native [`run`]: here the mode is a runtime value and the loop is shared.
+#[cfg(target_arch = "wasm32")]
+#[inline(always)]
+fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
+    g: &Group,
+    f: &FrameConsts,
+    positions: &mut [[f32; 3]],
+    normals: &mut [[f32; 3]],
+) {
+    let mode = Mode {
+        lip: LIP,
+        jaw: JAW,
+        full: FULL,
+        poly: POLY,
+    };
+    run_shared(g, f, positions, normals, mode);
+}
+
+/// The one out-of-line copy of the loop in the wasm build.
+#[cfg(target_arch = "wasm32")]
+#[inline(never)]
+fn run_shared(
+    g: &Group,
+    f: &FrameConsts,
+    positions: &mut [[f32; 3]],
+    normals: &mut [[f32; 3]],
+    mode: Mode,
+) {
+    run_mode(g, f, positions, normals, mode);
+}
+
+/// The body of [`run`].
+#[inline(always)]
+fn run_mode(
+    g: &Group,
+    f: &FrameConsts,
+    positions: &mut [[f32; 3]],
+    normals: &mut [[f32; 3]],
+    mode: Mode,
+) {
     let mut out = [[0.0f32; CHUNK]; 6];
     let mut start = 0;
     while start < g.len() {
         let end = (start + CHUNK).min(g.len());
-        lanes::<LIP, JAW, FULL, POLY>(g, f, start, end, &mut out);
-        for (l, &i) in g.index[start..end].iter().enumerate() {
+        lanes(g, f, start, end, &mut out, mode);
+        let index = g.index.get(start..end).unwrap_or(&[]);
+        for (l, &i) in index.iter().enumerate() {
             let i = i as usize;
             if let Some(p) = positions.get_mut(i) {
                 *p = [out[0][l], out[1][l], out[2][l]];
             }
-            if JAW && let Some(n) = normals.get_mut(i) {
+            if mode.jaw
+                && let Some(n) = normals.get_mut(i)
+            {
                 *n = [out[3][l], out[4][l], out[5][l]];
             }
         }
@@ -291,13 +360,20 @@ fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
 /// (positions x, y, z, then normals x, y, z). Every slice is cut to the same length first so
 /// that the loop has no bounds checks and vectorises.
 #[inline(always)]
-fn lanes<'a, const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
+fn lanes<'a>(
     g: &'a Group,
     f: &FrameConsts,
     start: usize,
     end: usize,
     out: &mut [[f32; CHUNK]; 6],
+    mode: Mode,
 ) {
+    let Mode {
+        lip,
+        jaw,
+        full,
+        poly,
+    } = mode;
     let len = (end - start).min(CHUNK);
     let end = start + len;
     let cut = |v: &'a [f32], used: bool| -> &'a [f32] { if used { &v[start..end] } else { &[] } };
@@ -307,16 +383,16 @@ fn lanes<'a, const LIP: bool, const JAW: bool, const FULL: bool, const POLY: boo
         cut(&g.rest[2], true),
     );
     let (a0, a1, a2, a3) = (
-        cut(&g.a[0], LIP),
-        cut(&g.a[1], LIP),
-        cut(&g.a[2], LIP),
-        cut(&g.a[3], LIP),
+        cut(&g.a[0], lip),
+        cut(&g.a[1], lip),
+        cut(&g.a[2], lip),
+        cut(&g.a[3], lip),
     );
-    let ws = cut(&g.w, JAW && !FULL);
+    let ws = cut(&g.w, jaw && !full);
     let (nx, ny, nz) = (
-        cut(&g.normal[0], JAW),
-        cut(&g.normal[1], JAW),
-        cut(&g.normal[2], JAW),
+        cut(&g.normal[0], jaw),
+        cut(&g.normal[1], jaw),
+        cut(&g.normal[2], jaw),
     );
     let [o0, o1, o2, o3, o4, o5] = out;
     let (o0, o1, o2) = (&mut o0[..len], &mut o1[..len], &mut o2[..len]);
@@ -325,20 +401,20 @@ fn lanes<'a, const LIP: bool, const JAW: bool, const FULL: bool, const POLY: boo
     for l in 0..len {
         let (x, y, z) = (rx[l], ry[l], rz[l]);
         let (mut dx, mut dy, mut dz) = (0.0f32, 0.0f32, 0.0f32);
-        if LIP {
+        if lip {
             let (p, q, r, s) = (a0[l], a1[l], a2[l], a3[l]);
             dx = p * up.x + q * lo.x + r * kyz.x + s * kx.x;
             dy = p * up.y + q * lo.y + r * kyz.y + s * kx.y;
             dz = p * up.z + q * lo.z + r * kyz.z + s * kx.z;
         }
-        if !JAW {
+        if !jaw {
             o0[l] = x + dx;
             o1[l] = y + dy;
             o2[l] = z + dz;
             continue;
         }
         // Jaw: d += w (T + B (x + d - C)); x' = x + d.
-        let (ux, uy, uz) = if LIP {
+        let (ux, uy, uz) = if lip {
             (x + dx - c.x, y + dy - c.y, z + dz - c.z)
         } else {
             (x - c.x, y - c.y, z - c.z)
@@ -346,12 +422,12 @@ fn lanes<'a, const LIP: bool, const JAW: bool, const FULL: bool, const POLY: boo
         let jx = t.x + b[0] * ux + b[3] * uy + b[6] * uz;
         let jy = t.y + b[1] * ux + b[4] * uy + b[7] * uz;
         let jz = t.z + b[2] * ux + b[5] * uy + b[8] * uz;
-        let w = if FULL { 1.0 } else { ws[l] };
-        if LIP {
+        let w = if full { 1.0 } else { ws[l] };
+        if lip {
             o0[l] = x + (dx + w * jx);
             o1[l] = y + (dy + w * jy);
             o2[l] = z + (dz + w * jz);
-        } else if FULL {
+        } else if full {
             o0[l] = x + jx;
             o1[l] = y + jy;
             o2[l] = z + jz;
@@ -365,14 +441,14 @@ fn lanes<'a, const LIP: bool, const JAW: bool, const FULL: bool, const POLY: boo
         let bx = b[0] * n0 + b[3] * n1 + b[6] * n2;
         let by = b[1] * n0 + b[4] * n1 + b[7] * n2;
         let bz = b[2] * n0 + b[5] * n1 + b[8] * n2;
-        if FULL {
+        if full {
             o3[l] = n0 + bx;
             o4[l] = n1 + by;
             o5[l] = n2 + bz;
         } else {
             let (mx, my, mz) = (n0 + w * bx, n1 + w * by, n2 + w * bz);
             let len2 = mx * mx + my * my + mz * mz;
-            if POLY {
+            if poly {
                 let inv = inv_sqrt_1p(len2 - 1.0);
                 o3[l] = mx * inv;
                 o4[l] = my * inv;

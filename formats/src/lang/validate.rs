@@ -1,6 +1,7 @@
 //! The rules every language table obeys (SPEC.md "Language table", validation), whatever its
 //! source.
 
+use alloc::string::String;
 use alloc::vec;
 use alloc::vec::Vec;
 
@@ -411,11 +412,19 @@ impl LanguageTable {
         // every diphthong are in vowel classes (the player splits diphthongs into two vowels).
         let missing = self.missing_phones(crate::phone::INVENTORY);
         if !missing.is_empty() {
+            // By hand rather than `join`, which links a generic copy loop into the runtime.
+            let mut list = String::new();
+            for (k, p) in missing.iter().enumerate() {
+                if k > 0 {
+                    list.push(' ');
+                }
+                list.push_str(p);
+            }
             return Err(invalid(
                 Item::Header("class"),
                 Message::new(
                     "phones of the inventory in no class: {}",
-                    vec![Arg::from(missing.join(" "))],
+                    vec![Arg::from(list)],
                 ),
             ));
         }

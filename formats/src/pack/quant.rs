@@ -106,7 +106,7 @@ pub fn decode_octahedral(q: [i16; 2]) -> [f32; 3] {
 
 /// Correctly rounded square root of a positive, finite, normal binary64 value (the IEEE 754
 /// `sqrt` every language provides), without `std`: an exact integer square root of the
-/// significand with a sticky bit. Returns NaN for values outside that domain.
+/// significand with a sticky bit. Returns NaN for values outside that domain, 0 for 0.
 pub fn sqrt_f64(s: f64) -> f64 {
     let bits = s.to_bits();
     let e = ((bits >> 52) & 0x7FF) as i64;
@@ -120,15 +120,33 @@ pub fn sqrt_f64(s: f64) -> f64 {
         m <<= 1;
         exp -= 1;
     }
-    // sqrt(s) = sqrt(m × 2^60) × 2^(exp/2 - 30); the integer root has at least 56 bits.
-    let big = (m as u128) << 60;
-    let mut r = big.isqrt();
-    if r * r != big {
-        r |= 1; // sticky: below the rounding position (r has > 54 bits)
-    }
+    // sqrt(s) = sqrt(m × 2^60) × 2^(exp/2 - 30); the integer root has 56 or 57 bits.
+    let (root, exact) = isqrt_u128((m as u128) << 60);
+    let r = root as u64 | u64::from(!exact); // sticky: below the rounding position
     let scale = exp / 2 - 30;
     // r as f64 rounds to nearest even, correctly; scaling by a power of two is exact here.
     (r as f64) * f64::from_bits(((1023 + scale) as u64) << 52)
+}
+
+/// `(floor(sqrt(n)), whether the root is exact)`, digit by digit (shifts, adds and compares
+/// only: no 128-bit division, which would add a kilobyte of code to the wasm runtime).
+fn isqrt_u128(n: u128) -> (u128, bool) {
+    let mut rem = n;
+    let mut root = 0u128;
+    let mut bit = 1u128 << 126;
+    while bit > n {
+        bit >>= 2;
+    }
+    while bit != 0 {
+        if rem >= root + bit {
+            rem -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+        bit >>= 2;
+    }
+    (root, rem == 0)
 }
 
 /// The spacing of binary32 numbers at `v`: `2^(E - 150)` for a biased exponent field `E >= 1`,
@@ -194,7 +212,23 @@ mod tests {
                 x -= 4.7;
             }
         }
-        for v in [1.0, 4.0, 0.25, 2.0, 1e-300, 1e300, f64::MIN_POSITIVE] {
+        // Exact squares and their neighbours (where a wrong sticky bit or remainder shows).
+        for k in 1..5000u32 {
+            let v = k as f64 * k as f64 * 0.0625;
+            for w in [v.next_down(), v, v.next_up()] {
+                assert_eq!(sqrt_f64(w), w.sqrt(), "{w}");
+            }
+        }
+        for v in [
+            1.0,
+            4.0,
+            0.25,
+            2.0,
+            1e-300,
+            1e300,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+        ] {
             assert_eq!(sqrt_f64(v), v.sqrt());
         }
         assert!(sqrt_f64(-1.0).is_nan() && sqrt_f64(f64::INFINITY).is_nan());
