@@ -77,7 +77,7 @@ pub const FACE_KEYS: [[f64; CHANNELS]; 15] = [
     [29.2, 0.4, -0.4, -5.5, -5.5, -6.0, 0.3, 0.6, 2.0],
     [29.2, 0.4, -0.4, 0.0, 0.0, -2.5, 0.3, 0.6, 2.0],
     // 10-12: the vermilion, curling out and up to its most prominent line and to its border.
-    [29.6, 1.6, -1.6, 3.8, 2.4, -1.2, 0.4, 0.5, 1.8],
+    [29.6, 1.6, -1.6, 3.4, 2.4, -1.2, 0.4, 0.5, 1.8],
     [30.3, 4.8, -5.0, 5.9, 3.6, -0.5, 0.55, 0.5, 1.8],
     [31.3, 9.0, -10.0, 4.6, 1.0, 0.0, 0.7, 0.6, 1.6],
     // 13-14: skin of the upper lip (philtrum) and the labiomental fold, fading into the face.
