@@ -78,6 +78,8 @@ pub struct Renderer {
     materials: Vec<Material>,
     head_pos: Vec<Vec3>,
     head_nrm: Vec<Vec3>,
+    /// Rest positions, head frame: what the mouth-interior test looks at.
+    rest_head: Vec<Vec3>,
     clip: Vec<Vec4>,
     vis: VisBuffer,
     srgb: SrgbTable,
@@ -121,6 +123,7 @@ impl Renderer {
             materials: shade::vertex_materials(mesh, &frame, &pack.rig),
             head_pos: vec![Vec3::ZERO; n],
             head_nrm: vec![Vec3::ZERO; n],
+            rest_head: rest.iter().map(|p| Vec3::from_array(*p)).collect(),
             clip: vec![Vec4::ZERO; n],
             vis: VisBuffer::new(opts.width as usize * ss, opts.height as usize * ss),
             srgb: SrgbTable::new(),
@@ -228,8 +231,10 @@ impl Renderer {
         let mut m = Material { albedo, surface };
         // Skin far behind the lips, within the mouth's width and height, is seen through the
         // open mouth (the inside of the head): dark. Tested per sample, since such surfaces are
-        // often a few large triangles whose vertices lie outside the mouth.
-        if m.surface == shade::Surface::Skin && self.mouth_box.contains(p) {
+        // often a few large triangles whose vertices lie outside the mouth; and at the sample's
+        // REST position, so that outer skin the jaw carries backwards never turns dark.
+        let rest = self.rest_head[i0] * b0 + self.rest_head[i1] * b1 + self.rest_head[i2] * b2;
+        if m.surface == shade::Surface::Skin && self.mouth_box.contains(rest) {
             m = Material::CAVITY;
         }
         Some(shade::shade(&m, n, v, &self.lights))
