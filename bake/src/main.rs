@@ -72,10 +72,9 @@ fn options(cli: &Cli) -> Result<BakeOptions, BakeError> {
         ..BakeOptions::default()
     };
     if let Some(u) = &cli.unit {
-        opts.unit =
-            Some(Unit::parse(u).ok_or_else(|| {
-                option_err(&cli.mesh, format!("--unit {u:?}: use m, dm, cm, mm or um"))
-            })?);
+        opts.unit = Some(Unit::parse(u).ok_or_else(|| {
+            option_err(&cli.mesh, format!("--unit {u:?}: use m, dm, cm, mm or um"))
+        })?);
     }
     for (flag, val, slot) in [
         ("--up", &cli.up, &mut opts.up),
