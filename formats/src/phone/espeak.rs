@@ -135,18 +135,9 @@ pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize>
             }
             _ => {}
         }
-        let mut matched = false;
-        for len in [3usize, 2, 1] {
-            if let Some(us) = label.get(i..i + len).and_then(symbol) {
-                out.extend_from_slice(us);
-                i += len;
-                matched = true;
-                break;
-            }
-        }
-        if !matched {
-            return Err(i);
-        }
+        let (us, len) = super::longest_symbol(label, i, symbol).ok_or(i)?;
+        out.extend_from_slice(us);
+        i += len;
     }
     if nasal {
         // espeak writes the tilde once, after the label's vowels (`&U~`, `oI~`, `&~`).

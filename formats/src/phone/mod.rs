@@ -128,6 +128,18 @@ pub fn map(label: &str, alphabet: Alphabet) -> Result<Vec<&'static str>, Unknown
 }
 
 /// Position of an alphabet in [`Alphabet::ALL`].
+/// The longest symbol (3, 2 or 1 bytes) of an ASCII alphabet that `label` has at byte `i`, with
+/// its phones and its length in bytes; shared by the X-SAMPA and espeak readers.
+fn longest_symbol(
+    label: &str,
+    i: usize,
+    symbol: fn(&str) -> Option<&'static [&'static str]>,
+) -> Option<(&'static [&'static str], usize)> {
+    [3usize, 2, 1]
+        .into_iter()
+        .find_map(|len| label.get(i..i + len).and_then(symbol).map(|us| (us, len)))
+}
+
 fn idx(a: Alphabet) -> usize {
     Alphabet::ALL.iter().position(|x| *x == a).unwrap_or(0)
 }
