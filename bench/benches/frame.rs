@@ -40,10 +40,6 @@ fn frame(c: &mut Criterion) {
         });
         let mut st = w.frame_state();
         g.bench_function("copy", |b| b.iter(|| w.copy_frame(&mut st)));
-        let mut st = w.frame_state();
-        g.bench_function("proposed_loop", |b| {
-            b.iter(|| w.proposed_frame(&stream, &mut st))
-        });
         g.finish();
     }
 }

@@ -1,5 +1,5 @@
 //! Runs one workload's frames in a loop, for profilers (`perf record`, callgrind):
-//! `profile_frame [visema|dense|spheroids|copy|proposed] [TRIANGLES] [SECONDS]`.
+//! `profile_frame [visema|dense|spheroids|copy] [TRIANGLES] [SECONDS]`.
 
 use std::time::{Duration, Instant};
 
@@ -85,7 +85,6 @@ fn main() {
                 "dense" => w.dense_frame(&mut st),
                 "spheroids" => w.spheroids_frame(&stream, &mut st),
                 "copy" => w.copy_frame(&mut st),
-                "proposed" => w.proposed_frame(&stream, &mut st),
                 _ => w.visema_frame(&stream, &mut st),
             }
         }

@@ -10,12 +10,10 @@
 //! * [`alloc_count`] and [`memory`]: heap accounting with a counting global allocator.
 //! * [`wasm`]: the runtime's size for `wasm32-unknown-unknown`.
 //! * [`report`]: the table and the JSON (`--json FILE`).
-//! * [`proposal`]: a faster layout for the player's per-frame loop, timed beside it.
 
 pub mod alloc_count;
 pub mod baselines;
 pub mod memory;
-pub mod proposal;
 pub mod report;
 pub mod spheroids;
 pub mod timing;

@@ -113,12 +113,11 @@ fn run(args: &Args) -> Result<Results, BenchError> {
         if smoke_pack.is_none() {
             smoke_pack = Some(w.pack_bytes.clone());
         }
-        // The four workloads and the proposal, sampled round-robin (see `measure_interleaved`).
+        // The four workloads, sampled round-robin (see `measure_interleaved`).
         let mut s1 = w.frame_state();
         let mut s2 = w.frame_state();
         let mut s3 = w.frame_state();
         let mut s4 = w.frame_state();
-        let mut s5 = w.frame_state();
         let t = measure_interleaved(
             budget,
             &mut [
@@ -126,21 +125,9 @@ fn run(args: &Args) -> Result<Results, BenchError> {
                 &mut || w.dense_frame(&mut s2),
                 &mut || w.spheroids_frame(&stream, &mut s3),
                 &mut || w.copy_frame(&mut s4),
-                &mut || w.proposed_frame(&stream, &mut s5),
             ],
         );
-        let [visema, dense, sph, copy, proposed] = [0, 1, 2, 3, 4].map(|k| t[k].median_ns);
-        let (lip_only, jaw) = w.proposed.groups();
-        let dev = w.proposal_deviation(&stream);
-        notes.push(format!(
-            "{}: proposed loop (bench/src/proposal.rs; {lip_only} lip-only + {jaw} jaw vertices) {} = {:.1}× faster than the player, {:.2}× the copy; largest difference from the player {:.1e} mm (positions), {:.1e} (normals)",
-            w.triangles,
-            visema_bench::report::us(proposed),
-            visema / proposed,
-            proposed / copy,
-            dev.0,
-            dev.1
-        ));
+        let [visema, dense, sph, copy] = [0, 1, 2, 3].map(|k| t[k].median_ns);
         let rig_bytes = list_sections(&w.pack_bytes)
             .map_err(|e| format!("pack sections: {e}"))?
             .iter()

@@ -12,7 +12,6 @@ use visema_formats::pack::{self, HeadPack};
 use visema_player::{Player, Pose, Stream, StreamOptions, builtin_table};
 
 use crate::baselines::{DenseBlendShapes, copy_frame};
-use crate::proposal::ProposedRig;
 use crate::spheroids::DesktopSpheroids;
 
 /// The triangle counts of the full run (the 10k, 100k and 1M).
@@ -198,8 +197,6 @@ pub struct Workload {
     pub dense: DenseBlendShapes,
     /// Baseline (b).
     pub desktop: DesktopSpheroids,
-    /// The proposed player loop ([`crate::proposal`]).
-    pub proposed: ProposedRig,
     /// Sample times of the utterance, s (60 fps, from 0 to the end of the utterance).
     pub times: Vec<f64>,
 }
@@ -256,7 +253,6 @@ impl Workload {
         let times = (0..=(end * FPS).ceil() as usize)
             .map(|k| k as f64 / FPS)
             .collect();
-        let proposed = ProposedRig::new(&pack);
         Ok(Workload {
             triangles: pack.mesh.indices.len() / 3,
             vertices: pack.mesh.positions.len(),
@@ -269,7 +265,6 @@ impl Workload {
             player,
             dense,
             desktop,
-            proposed,
             times,
             pack,
         })
@@ -329,35 +324,6 @@ impl Workload {
         let pose = stream.pose_at(t).unwrap_or(Pose::REST);
         self.desktop
             .frame(&pose, &mut st.positions, &mut st.normals);
-    }
-
-    /// One frame of the proposed loop ([`crate::proposal`]): same pose, same buffers.
-    pub fn proposed_frame(&self, stream: &Stream<'_>, st: &mut FrameState) {
-        let t = self.next_time(st);
-        let pose = stream.pose_at(t).unwrap_or(Pose::REST);
-        self.proposed
-            .deform(&pose, &mut st.positions, &mut st.normals);
-    }
-
-    /// Largest differences between the proposed loop and the player over every frame of the
-    /// utterance: of a position (mm) and of a normal component.
-    pub fn proposal_deviation(&self, stream: &Stream<'_>) -> (f32, f32) {
-        let (mut a, mut b) = (self.frame_state(), self.frame_state());
-        let (mut dp, mut dn) = (0.0f32, 0.0f32);
-        let worst = |x: &[[f32; 3]], y: &[[f32; 3]]| {
-            x.iter()
-                .flatten()
-                .zip(y.iter().flatten())
-                .map(|(p, q)| (p - q).abs())
-                .fold(0.0f32, f32::max)
-        };
-        for _ in 0..self.times.len() {
-            self.visema_frame(stream, &mut a);
-            self.proposed_frame(stream, &mut b);
-            dp = dp.max(worst(&a.positions, &b.positions) * self.pack.frame.mm_per_unit);
-            dn = dn.max(worst(&a.normals, &b.normals));
-        }
-        (dp, dn)
     }
 
     /// One frame of baseline (c): copy the rest buffers. Cost: 24 bytes per vertex.

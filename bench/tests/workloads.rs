@@ -1,7 +1,7 @@
 //! The benchmark's workloads do what the table says they do, on the 10k-triangle reference
 //! head: the dense baseline's targets are the player's visemes, the spheroids-per-frame
-//! baseline reproduces the player's frames from the bake's region functions, the proposed loop
-//! writes the player's frames, and the memory measurement sees the allocations it counts.
+//! baseline reproduces the player's frames from the bake's region functions, and the memory
+//! measurement sees the allocations it counts.
 
 use visema_bench::alloc_count::CountingAlloc;
 use visema_bench::memory;
@@ -55,24 +55,18 @@ fn baselines_compute_the_same_frames_as_the_player() {
         assert!(max_diff(&q, &st.normals) < 1e-3, "dense target {k} normals");
     }
 
-    // (b) and the proposal against the player over every frame of the utterance.
-    let (mut a, mut b, mut c) = (w.frame_state(), w.frame_state(), w.frame_state());
+    // (b) against the player over every frame of the utterance.
+    let (mut a, mut b) = (w.frame_state(), w.frame_state());
     let (mut close, mut total, mut moved) = (0usize, 0usize, false);
     for _ in 0..w.times.len() {
         w.visema_frame(&stream, &mut a);
         w.spheroids_frame(&stream, &mut b);
-        w.proposed_frame(&stream, &mut c);
         moved |= a.positions != w.player.rest_positions();
         for (p, q) in a.positions.iter().zip(&b.positions) {
             let d = (0..3).map(|k| (p[k] - q[k]).abs()).fold(0.0f32, f32::max) * mm;
             close += usize::from(d < 0.05);
             total += 1;
         }
-        assert!(
-            max_diff(&a.positions, &c.positions) * mm < 1e-4,
-            "proposal positions"
-        );
-        assert!(max_diff(&a.normals, &c.normals) < 1e-4, "proposal normals");
     }
     assert!(moved, "the utterance never moved the mouth");
     // Lip labels by plane instead of by flood differ on a few vertices only.
@@ -80,7 +74,6 @@ fn baselines_compute_the_same_frames_as_the_player() {
         close * 100 >= total * 98,
         "{close} of {total} vertex-frames agree"
     );
-    assert!(w.proposal_deviation(&stream).0 < 1e-4);
 
     // (c) The copy is the rest mesh.
     let mut st = w.frame_state();

@@ -13,9 +13,20 @@
 //!   lip factors and with a full (`w = 1`) or blended (`0 < w < 1`) jaw weight. Each group is
 //!   a structure of arrays (one contiguous `f32` array per coordinate and coefficient) run by
 //!   a loop specialised at compile time, so the compiler vectorises it; results go to stack
-//!   buffers of [`CHUNK`] lanes, then to the caller's buffers at the vertices' indices. (The
-//!   wasm32 build, optimised for size, keeps one shared copy of the loop that tests the group's
-//!   mode per lane: same operations, same bits, a seventh of the code.)
+//!   buffers of [`CHUNK`] lanes, then to the caller's buffers. (The wasm32 build, optimised
+//!   for size, keeps one shared copy of the loop that tests the group's mode per lane: same
+//!   operations, same bits, a seventh of the code.)
+//! * **Runs written as slices.** Meshes number their vertices in rows or strips, so a group's
+//!   vertices come in runs of consecutive indices (on the reference head, 8 to 200 long). At
+//!   load each group is cut into chunks: a run of at least [`MIN_RUN`] vertices gets chunks of
+//!   its own, written to the caller's buffers as one contiguous slice (vector stores); the
+//!   short runs are packed into chunks written vertex by vertex. Every chunk is computed in
+//!   whole vectors ([`PAD`] lanes; the arrays carry zero padding), so no loop has a scalar tail.
+//! * **Wide vectors where the CPU has them.** With `std` on x86-64, AVX-512F or AVX2 (detected
+//!   at run time; `std` caches the answer) runs the same loop compiled for 16 or 8 lanes. Only
+//!   additions, multiplications, divisions and square roots are used, each correctly rounded,
+//!   and Rust never fuses a multiply and an add on its own, so every path gives the same bits
+//!   (a unit test compares them on every path the machine has).
 //! * **Normals without square roots.** Normals are normalised once at load (`n̂ = n/|n|`;
 //!   `normalize(n + w(Rn - n))` is the same for `n` and `n̂`). With `w = 1` the result is
 //!   `R n̂`, already unit (R is a rotation): no normalisation. With `0 < w < 1`,
@@ -29,7 +40,8 @@
 //!
 //! Cost per frame: a handful of 3×3 products for the frame constants, then per rig vertex
 //! about 30 flops (lip + jaw + normal) over 32 to 48 bytes of contiguous, read-only rig data
-//! and one 24-byte scattered write of its position and normal; nothing allocated.
+//! and one 24-byte write of its position and normal, mostly in contiguous runs; nothing
+//! allocated.
 //! Load cost: O(rig vertices), 16 to 48 bytes per vertex (fixed: 4, lip: 32, jaw: 32 to 48).
 //!
 //! Results match the straightforward per-vertex evaluation to f32 rounding (the sums are
@@ -38,8 +50,15 @@
 use alloc::vec::Vec;
 use glam::Vec3;
 
-/// Lanes computed before each scatter to the caller's buffers (stack buffers, no allocation).
+/// Lanes computed before each write to the caller's buffers (stack buffers, no allocation).
 pub const CHUNK: usize = 64;
+
+/// Lanes computed at a time by the widest vector path (AVX-512: 16 `f32`); chunks are
+/// computed in multiples of it, the group's arrays padded to allow it.
+const PAD: usize = 16;
+
+/// Consecutive vertex indices from which a run is written as one contiguous slice.
+const MIN_RUN: usize = 8;
 
 /// `(1 - cos θ)/2` bound under which the blended normals use the polynomial (see module docs).
 const POLY_MAX_E: f32 = 0.05;
@@ -78,6 +97,9 @@ struct Group {
     w: Vec<f32>,
     /// Unit rest normals, mesh frame, by coordinate (jaw groups).
     normal: [Vec<f32>; 3],
+    /// The lanes in the order the loop takes them, as `(first lane, lane count)` chunks of at
+    /// most [`CHUNK`] lanes (see [`Group::plan`]).
+    chunks: Vec<(u32, u32)>,
 }
 
 impl Group {
@@ -115,8 +137,55 @@ impl Group {
         }
     }
 
-    fn len(&self) -> usize {
-        self.index.len()
+    /// Cuts the lanes into chunks: a run of at least [`MIN_RUN`] consecutive vertex indices
+    /// is a chunk of its own (split every [`CHUNK`] lanes), whose results are written to the
+    /// caller's buffers as one contiguous slice; shorter runs are packed together into chunks
+    /// whose results are scattered vertex by vertex.
+    fn plan(&mut self) {
+        let mut chunks = Vec::new();
+        let n = self.index.len();
+        let mut pending: Option<usize> = None;
+        let mut start = 0;
+        while start < n {
+            let mut end = start + 1;
+            while end < n && self.index[end] == self.index[end - 1] + 1 {
+                end += 1;
+            }
+            if end - start >= MIN_RUN {
+                if let Some(p) = pending.take() {
+                    push_chunks(&mut chunks, p, start);
+                }
+                push_chunks(&mut chunks, start, end);
+            } else if pending.is_none() {
+                pending = Some(start);
+            }
+            start = end;
+        }
+        if let Some(p) = pending {
+            push_chunks(&mut chunks, p, n);
+        }
+        self.chunks = chunks;
+        // Zero lanes after the last one, so that every chunk can be computed in whole vectors.
+        let arrays = self
+            .rest
+            .iter_mut()
+            .chain(&mut self.a)
+            .chain(&mut self.normal);
+        for v in arrays.chain(core::iter::once(&mut self.w)) {
+            if !v.is_empty() {
+                v.resize(n + PAD, 0.0);
+            }
+        }
+    }
+}
+
+/// Appends lanes `start..end` as chunks of at most [`CHUNK`] lanes.
+fn push_chunks(chunks: &mut Vec<(u32, u32)>, start: usize, end: usize) {
+    let mut s = start;
+    while s < end {
+        let e = (s + CHUNK).min(end);
+        chunks.push((s as u32, (e - s) as u32));
+        s = e;
     }
 }
 
@@ -143,6 +212,26 @@ pub(crate) struct FrameConsts {
     pub lips_move: bool,
     /// The jaw rotates or translates.
     pub jaw_moves: bool,
+}
+
+/// A frame's buffers: the mesh's rest positions and normals, then the caller's output ones.
+type Io<'a> = (
+    &'a [[f32; 3]],
+    &'a [[f32; 3]],
+    &'a mut [[f32; 3]],
+    &'a mut [[f32; 3]],
+);
+
+/// Defines a method running [`Kernel::deform_body`] compiled with extra CPU features.
+macro_rules! wide_path {
+    ($name:ident, $features:literal, $doc:literal) => {
+        #[doc = $doc]
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[target_feature(enable = $features)]
+        fn $name(&self, f: &FrameConsts, io: Io<'_>) {
+            self.deform_body(f, io);
+        }
+    };
 }
 
 /// The rig split into groups (see the module docs).
@@ -186,11 +275,24 @@ impl Kernel {
                 (true, true) => k.lip_jaw_blend.push(v, true, true, true),
             }
         }
+        for g in [
+            &mut k.lip,
+            &mut k.jaw_blend,
+            &mut k.jaw_full,
+            &mut k.lip_jaw_blend,
+            &mut k.lip_jaw_full,
+        ] {
+            g.plan();
+        }
         k
     }
 
     /// Writes every rig vertex for the frame (see the module docs). `rest_positions` and
     /// `rest_normals` are the mesh's rest buffers; vertices outside the buffers are skipped.
+    ///
+    /// On x86-64 with `std`, a CPU with AVX-512F or AVX2 runs the same loop compiled for 16 or
+    /// 8 lanes (detected once, then cached by `std`): the same IEEE operations in the same
+    /// order, so the same bits (no fused multiply-add is formed).
     pub fn deform(
         &self,
         f: &FrameConsts,
@@ -199,6 +301,37 @@ impl Kernel {
         positions: &mut [[f32; 3]],
         normals: &mut [[f32; 3]],
     ) {
+        let io = (rest_positions, rest_normals, positions, normals);
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        #[allow(unsafe_code)]
+        {
+            // SAFETY: a wide path needs nothing but the CPU features it is compiled for, each
+            // checked just before it is called; it is otherwise the safe `deform_body`.
+            if std::is_x86_feature_detected!("avx512f") {
+                return unsafe { self.deform_avx512(f, io) };
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                return unsafe { self.deform_avx2(f, io) };
+            }
+        }
+        self.deform_body(f, io);
+    }
+
+    wide_path!(
+        deform_avx2,
+        "avx,avx2",
+        "[`Kernel::deform_body`] compiled for AVX2."
+    );
+    wide_path!(
+        deform_avx512,
+        "avx,avx2,avx512f",
+        "[`Kernel::deform_body`] compiled for AVX-512F."
+    );
+
+    /// The frame: every group in the mode the pose needs.
+    #[inline(always)]
+    fn deform_body(&self, f: &FrameConsts, io: Io<'_>) {
+        let (rest_positions, rest_normals, positions, normals) = io;
         let copy = |index: &[u32], positions: &mut [[f32; 3]], normals: &mut [[f32; 3]]| {
             for &i in index {
                 let i = i as usize;
@@ -280,6 +413,7 @@ struct Mode {
 /// one copy with the mode tested per lane: the same operations in the same order, so the same
 /// bits, in about a seventh of the code.
 #[cfg(not(target_arch = "wasm32"))]
+#[inline(always)]
 fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
     g: &Group,
     f: &FrameConsts,
@@ -336,23 +470,37 @@ fn run_mode(
     mode: Mode,
 ) {
     let mut out = [[0.0f32; CHUNK]; 6];
-    let mut start = 0;
-    while start < g.len() {
-        let end = (start + CHUNK).min(g.len());
+    for &(start, len) in &g.chunks {
+        let (start, end) = (start as usize, (start + len) as usize);
         lanes(g, f, start, end, &mut out, mode);
         let index = g.index.get(start..end).unwrap_or(&[]);
-        for (l, &i) in index.iter().enumerate() {
-            let i = i as usize;
-            if let Some(p) = positions.get_mut(i) {
-                *p = [out[0][l], out[1][l], out[2][l]];
-            }
-            if mode.jaw
-                && let Some(n) = normals.get_mut(i)
-            {
-                *n = [out[3][l], out[4][l], out[5][l]];
-            }
+        let [o0, o1, o2, o3, o4, o5] = &out;
+        write(positions, index, [o0, o1, o2]);
+        if mode.jaw {
+            write(normals, index, [o3, o4, o5]);
         }
-        start = end;
+    }
+}
+
+/// Writes lane `l` of `src` (x, y, z arrays) to `dst[index[l]]`: as one contiguous slice when
+/// the indices are consecutive (the chunks of long runs), else vertex by vertex.
+#[inline(always)]
+fn write(dst: &mut [[f32; 3]], index: &[u32], src: [&[f32; CHUNK]; 3]) {
+    let len = index.len().min(CHUNK);
+    let (x, y, z) = (&src[0][..len], &src[1][..len], &src[2][..len]);
+    if let (Some(&first), Some(&last)) = (index.first(), index.last())
+        && (last - first) as usize == len - 1
+        && let Some(run) = dst.get_mut(first as usize..first as usize + len)
+    {
+        for (((d, &a), &b), &c) in run.iter_mut().zip(x).zip(y).zip(z) {
+            *d = [a, b, c];
+        }
+        return;
+    }
+    for (l, &i) in index.iter().enumerate().take(len) {
+        if let Some(d) = dst.get_mut(i as usize) {
+            *d = [x[l], y[l], z[l]];
+        }
     }
 }
 
@@ -374,7 +522,9 @@ fn lanes<'a>(
         full,
         poly,
     } = mode;
-    let len = (end - start).min(CHUNK);
+    // Whole vectors: the lanes past `end` (the next chunk's, or the group's zero padding)
+    // are computed too and never written, so the loop needs no scalar remainder.
+    let len = (end - start).next_multiple_of(PAD).min(CHUNK);
     let end = start + len;
     let cut = |v: &'a [f32], used: bool| -> &'a [f32] { if used { &v[start..end] } else { &[] } };
     let (rx, ry, rz) = (
@@ -461,6 +611,245 @@ fn lanes<'a>(
             } else {
                 // n and R n opposite (a half turn): no direction to blend, keep the rest one.
                 (o3[l], o4[l], o5[l]) = (n0, n1, n2);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// xorshift64*: a fixed, dependency-free sequence.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f32 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40) as f32 / (1u64 << 24) as f32
+        }
+    }
+
+    const VERTICES: usize = 6000;
+
+    /// Rig vertices of every group, in runs of 1 to 150 consecutive indices with gaps.
+    fn rig(rng: &mut Rng) -> Vec<RigIn> {
+        let mut out = Vec::new();
+        let mut i = 0usize;
+        while i < VERTICES {
+            i += (rng.next() * 40.0) as usize;
+            let run = 1 + (rng.next() * rng.next() * 150.0) as usize;
+            // Most runs stay in one group (long contiguous chunks), the others mix groups.
+            let run_class = (rng.next() < 0.7).then(|| (rng.next() * 6.0) as u32);
+            for _ in 0..run {
+                if i >= VERTICES {
+                    break;
+                }
+                let class = run_class.unwrap_or_else(|| (rng.next() * 6.0) as u32);
+                let lip = class & 1 == 1;
+                let up = rng.next() < 0.5;
+                let factor = if lip { 0.05 + 0.95 * rng.next() } else { 0.0 };
+                let jaw = match class / 2 {
+                    0 => 0.0,
+                    1 => 1.0,
+                    _ => 0.01 + 0.98 * rng.next(),
+                };
+                let n = [rng.next() - 0.5, rng.next() - 0.5, rng.next() - 0.3];
+                out.push(RigIn {
+                    index: i as u32,
+                    rest: [rng.next() * 0.2 - 0.1, rng.next() * 0.3, rng.next() * 0.2],
+                    normal: n,
+                    upper: if up { factor } else { 0.0 },
+                    lower: if up { 0.0 } else { factor },
+                    corner: rng.next(),
+                    side: 2.0 * rng.next() - 1.0,
+                    jaw,
+                });
+                i += 1;
+            }
+        }
+        out
+    }
+
+    fn frame(angle_deg: f32, lips: bool) -> FrameConsts {
+        let r = angle_deg.to_radians();
+        let (s, c) = (libm::sinf(r), libm::cosf(r));
+        let l = if lips { 1.0 } else { 0.0 };
+        FrameConsts {
+            up: Vec3::new(0.001, 0.002, 0.004) * l,
+            lo: Vec3::new(-0.001, 0.003, -0.006) * l,
+            kyz: Vec3::new(0.0, 0.002, -0.001) * l,
+            kx: Vec3::new(0.003, 0.0, 0.0) * l,
+            t: Vec3::new(0.0, 0.001, -0.002) * (angle_deg != 0.0) as u8 as f32,
+            b: [0.0, 0.0, 0.0, 0.0, c - 1.0, s, 0.0, -s, c - 1.0],
+            c: Vec3::new(0.0, -0.05, 0.09),
+            one_minus_cos: 1.0 - c,
+            lips_move: lips,
+            jaw_moves: angle_deg != 0.0,
+        }
+    }
+
+    type Buffers = (Vec<[f32; 3]>, Vec<[f32; 3]>);
+
+    type Path = fn(&Kernel, &FrameConsts, Io<'_>);
+
+    fn run_with(
+        path: impl Fn(&Kernel, &FrameConsts, Io<'_>),
+        k: &Kernel,
+        f: &FrameConsts,
+        rest: &Buffers,
+    ) -> Buffers {
+        let mut out = (vec![[f32::NAN; 3]; VERTICES], vec![[f32::NAN; 3]; VERTICES]);
+        path(k, f, (&rest.0, &rest.1, &mut out.0, &mut out.1));
+        out
+    }
+
+    /// The formula of the module docs, one vertex at a time, in f64.
+    fn reference(v: &RigIn, f: &FrameConsts) -> ([f64; 3], [f64; 3]) {
+        let g = |a: Vec3| [a.x as f64, a.y as f64, a.z as f64];
+        let (up, lo, kyz, kx, t, c) = (g(f.up), g(f.lo), g(f.kyz), g(f.kx), g(f.t), g(f.c));
+        let b: [f64; 9] = f.b.map(f64::from);
+        let (fu, fl, cb, sd, w) = (
+            v.upper as f64,
+            v.lower as f64,
+            v.corner as f64,
+            v.side as f64,
+            v.jaw as f64,
+        );
+        let bm = |x: [f64; 3]| [0, 1, 2].map(|r| b[r] * x[0] + b[3 + r] * x[1] + b[6 + r] * x[2]);
+        let mut p = [0.0; 3];
+        for k in 0..3 {
+            let kk = kyz[k] + sd * kx[k];
+            let d = fu * (up[k] + cb * (kk - up[k])) + fl * (lo[k] + cb * (kk - lo[k]));
+            p[k] = v.rest[k] as f64 + d;
+        }
+        let jb = bm([p[0] - c[0], p[1] - c[1], p[2] - c[2]]);
+        let pos = [0, 1, 2].map(|k| p[k] + w * (t[k] + jb[k]));
+        let n = v.normal.map(f64::from);
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        let n = n.map(|x| x / len);
+        let bn = bm(n);
+        let m = [0, 1, 2].map(|k| n[k] + w * bn[k]);
+        let ml = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+        (pos, m.map(|x| x / ml))
+    }
+
+    /// Every compiled path gives the same bits, writes every rig vertex and nothing else, and
+    /// matches the formula (f64) to f32 rounding, for poses on the polynomial and the
+    /// `1/sqrt` sides of the normal renormalisation, with the lips or the jaw at rest.
+    #[test]
+    fn every_path_same_bits_and_the_formula() {
+        let mut rng = Rng(0x5eed_1234_abcd_0001);
+        let verts = rig(&mut rng);
+        let k = Kernel::new(&verts);
+        let contiguous = [
+            &k.lip,
+            &k.jaw_blend,
+            &k.jaw_full,
+            &k.lip_jaw_blend,
+            &k.lip_jaw_full,
+        ]
+        .iter()
+        .flat_map(|g| {
+            g.chunks
+                .iter()
+                .map(move |&(s, l)| (g, s as usize, l as usize))
+        })
+        .filter(|&(g, s, l)| g.index[s + l - 1] - g.index[s] == l as u32 - 1)
+        .count();
+        assert!(
+            contiguous > 10,
+            "the test rig must exercise the contiguous writes"
+        );
+        let rest: Buffers = (
+            (0..VERTICES).map(|i| [i as f32, 0.5, -0.25]).collect(),
+            (0..VERTICES).map(|_| [0.0, 0.0, 1.0]).collect(),
+        );
+        let rest = {
+            let mut r = rest;
+            for v in &verts {
+                r.0[v.index as usize] = v.rest;
+                r.1[v.index as usize] = v.normal;
+            }
+            r
+        };
+        let in_rig: Vec<bool> = {
+            let mut m = vec![false; VERTICES];
+            for v in &verts {
+                m[v.index as usize] = true;
+            }
+            m
+        };
+        for (angle, lips) in [
+            (0.0, false),
+            (0.0, true),
+            (12.0, false),
+            (12.0, true),
+            (40.0, true),
+        ] {
+            let f = frame(angle, lips);
+            let base = run_with(|k, f, io| k.deform_body(f, io), &k, &f, &rest);
+            let bits = |b: &Buffers| -> Vec<u32> {
+                b.0.iter()
+                    .chain(&b.1)
+                    .flatten()
+                    .map(|x| x.to_bits())
+                    .collect()
+            };
+            let public = run_with(|k, f, (a, b, c, d)| k.deform(f, a, b, c, d), &k, &f, &rest);
+            assert_eq!(bits(&base), bits(&public), "angle {angle}, lips {lips}");
+            #[cfg(all(feature = "std", target_arch = "x86_64"))]
+            #[allow(unsafe_code)]
+            {
+                // SAFETY: each path runs only if the CPU has its features.
+                let wide: [(&str, bool, Path); 2] = [
+                    (
+                        "avx2",
+                        std::is_x86_feature_detected!("avx2"),
+                        |k, f, io| unsafe { k.deform_avx2(f, io) },
+                    ),
+                    (
+                        "avx512f",
+                        std::is_x86_feature_detected!("avx512f"),
+                        |k, f, io| unsafe { k.deform_avx512(f, io) },
+                    ),
+                ];
+                for (name, _, path) in wide.into_iter().filter(|w| w.1) {
+                    let out = run_with(path, &k, &f, &rest);
+                    assert_eq!(
+                        bits(&base),
+                        bits(&out),
+                        "{name}, angle {angle}, lips {lips}"
+                    );
+                }
+            }
+            for (i, rigged) in in_rig.iter().enumerate() {
+                assert_eq!(
+                    base.0[i][0].is_nan(),
+                    !rigged,
+                    "vertex {i} position written: {rigged}"
+                );
+            }
+            for v in &verts {
+                let (p, n) = reference(v, &f);
+                let i = v.index as usize;
+                for c in 0..3 {
+                    assert!(
+                        (base.0[i][c] as f64 - p[c]).abs() < 1e-6,
+                        "vertex {i} position {c}"
+                    );
+                    let got = base.1[i][c] as f64;
+                    let want = if v.jaw != 0.0 && f.jaw_moves {
+                        n[c]
+                    } else {
+                        v.normal[c] as f64
+                    };
+                    assert!(
+                        (got - want).abs() < 2e-6,
+                        "vertex {i} normal {c}: {got} vs {want}"
+                    );
+                }
             }
         }
     }
