@@ -223,8 +223,10 @@ fn main() -> ExitCode {
         }
     };
     println!(
-        "Machine: {}. Command: `{}`.\n",
-        results.machine, results.command
+        "Machine: {}. Command: `{}`. Deform loop: {}.\n",
+        results.machine,
+        results.command,
+        visema_player::deform_vectors()
     );
     print!("{}", results.table());
     if let Some(path) = &args.json {

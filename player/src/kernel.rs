@@ -23,10 +23,11 @@
 //!   short runs are packed into chunks written vertex by vertex. Every chunk is computed in
 //!   whole vectors ([`PAD`] lanes; the arrays carry zero padding), so no loop has a scalar tail.
 //! * **Wide vectors where the CPU has them.** With `std` on x86-64, AVX-512F or AVX2 (detected
-//!   at run time; `std` caches the answer) runs the same loop compiled for 16 or 8 lanes. Only
-//!   additions, multiplications, divisions and square roots are used, each correctly rounded,
-//!   and Rust never fuses a multiply and an add on its own, so every path gives the same bits
-//!   (a unit test compares them on every path the machine has).
+//!   once at run time; the environment variable `VISEMA_MAX_ISA=avx2` or `=baseline` caps it)
+//!   runs the same loop compiled for 16 or 8 lanes. Only additions, multiplications,
+//!   divisions and square roots are used, each correctly rounded, and Rust never fuses a
+//!   multiply and an add on its own, so every path gives the same bits (a unit test compares
+//!   them on every path the machine has).
 //! * **Normals without square roots.** Normals are normalised once at load (`n̂ = n/|n|`;
 //!   `normalize(n + w(Rn - n))` is the same for `n` and `n̂`). With `w = 1` the result is
 //!   `R n̂`, already unit (R is a rotation): no normalisation. With `0 < w < 1`,
@@ -214,6 +215,60 @@ pub(crate) struct FrameConsts {
     pub jaw_moves: bool,
 }
 
+/// The compiled copies of the per-frame loop.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    not(all(feature = "std", target_arch = "x86_64")),
+    allow(dead_code, reason = "the wide copies exist on x86-64 with std only")
+)]
+enum Vectors {
+    /// The target's baseline (x86-64: SSE2).
+    Baseline,
+    /// x86-64 AVX2, 8 lanes.
+    Avx2,
+    /// x86-64 AVX-512F, 16 lanes.
+    Avx512,
+}
+
+/// The copy of the loop to run: the widest the CPU has, capped by the environment variable
+/// `VISEMA_MAX_ISA` (`avx512f`, `avx2` or `baseline`; other values are ignored), read once.
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+fn chosen() -> Vectors {
+    static CHOSEN: std::sync::OnceLock<Vectors> = std::sync::OnceLock::new();
+    *CHOSEN.get_or_init(|| {
+        let cap = match std::env::var("VISEMA_MAX_ISA").as_deref() {
+            Ok("baseline") => Vectors::Baseline,
+            Ok("avx2") => Vectors::Avx2,
+            _ => Vectors::Avx512,
+        };
+        let best = if std::is_x86_feature_detected!("avx512f") {
+            Vectors::Avx512
+        } else if std::is_x86_feature_detected!("avx2") {
+            Vectors::Avx2
+        } else {
+            Vectors::Baseline
+        };
+        let rank = |v: Vectors| v as u8;
+        if rank(cap) < rank(best) { cap } else { best }
+    })
+}
+
+#[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+fn chosen() -> Vectors {
+    Vectors::Baseline
+}
+
+/// Which compiled copy of the per-frame loop [`Kernel::deform`] runs (see [`chosen`]).
+pub fn vectors() -> &'static str {
+    match chosen() {
+        Vectors::Avx512 => "x86-64 AVX-512F (16 lanes)",
+        Vectors::Avx2 => "x86-64 AVX2 (8 lanes)",
+        Vectors::Baseline => {
+            "the target's baseline vectors (x86-64: SSE2, 4 lanes; aarch64: NEON, 4 lanes)"
+        }
+    }
+}
+
 /// A frame's buffers: the mesh's rest positions and normals, then the caller's output ones.
 type Io<'a> = (
     &'a [[f32; 3]],
@@ -291,7 +346,7 @@ impl Kernel {
     /// `rest_normals` are the mesh's rest buffers; vertices outside the buffers are skipped.
     ///
     /// On x86-64 with `std`, a CPU with AVX-512F or AVX2 runs the same loop compiled for 16 or
-    /// 8 lanes (detected once, then cached by `std`): the same IEEE operations in the same
+    /// 8 lanes (detected once; `VISEMA_MAX_ISA` caps it): the same IEEE operations in the same
     /// order, so the same bits (no fused multiply-add is formed).
     pub fn deform(
         &self,
@@ -304,15 +359,12 @@ impl Kernel {
         let io = (rest_positions, rest_normals, positions, normals);
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
         #[allow(unsafe_code)]
-        {
-            // SAFETY: a wide path needs nothing but the CPU features it is compiled for, each
-            // checked just before it is called; it is otherwise the safe `deform_body`.
-            if std::is_x86_feature_detected!("avx512f") {
-                return unsafe { self.deform_avx512(f, io) };
-            }
-            if std::is_x86_feature_detected!("avx2") {
-                return unsafe { self.deform_avx2(f, io) };
-            }
+        // SAFETY: `chosen` picks a wide copy only if the CPU has its features; a wide copy
+        // needs nothing else (it is the safe `deform_body` compiled with them).
+        match chosen() {
+            Vectors::Avx512 => return unsafe { self.deform_avx512(f, io) },
+            Vectors::Avx2 => return unsafe { self.deform_avx2(f, io) },
+            Vectors::Baseline => {}
         }
         self.deform_body(f, io);
     }

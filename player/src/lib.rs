@@ -58,6 +58,13 @@ pub const BUILTIN_LANGUAGES: &[&str] = &["pt-BR", "en-US"];
 static PT_BR: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/pt-BR.vslt"));
 static EN_US: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/en-US.vslt"));
 
+/// Which compiled copy of the per-frame deform loop [`Player::deform`] runs on this CPU, for
+/// reports and benchmarks: with `std` on x86-64, AVX-512F or AVX2 when the CPU has them, else
+/// the target's baseline vectors. Every copy gives the same bits.
+pub fn deform_vectors() -> &'static str {
+    kernel::vectors()
+}
+
 /// The built-in table for a language tag of [`BUILTIN_LANGUAGES`] (exact, case-sensitive).
 /// Cost: decodes and validates the embedded binary (a few kB).
 pub fn builtin_table(tag: &str) -> Result<LanguageTable, PlayerError> {
