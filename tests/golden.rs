@@ -20,18 +20,18 @@ pub const TRACE_BOLO: &str = "8910c284f4a561bddb1978564109865bff7f6704547ff45b6e
 pub const FRAMES: &[(&str, &str)] = &[
     (
         "ptbr-bolo",
-        "c3f76a5b0f62cb0f23edb4b6af4674dd1526c53158f5f66571c8dbbee61ad912",
+        "e45a6d14b21074fce3ebacc5683ddb2efaf95daaf42c94d1b346d075c2138a3f",
     ),
     (
         "ptbr-bomdia",
-        "0f9a99f4e01686517250a044369b8c9b5345a82f2ea76afc17370e005615d9a6",
+        "d3fb7d7b1a8979b1e9f5a01e0825b7ff0405a3f29097f8fd5b9bfcd9ec10799b",
     ),
     (
         "ptbr-carro",
-        "0576966301ebea6adcd119d27d4edcdcb8f5ba1d4f3a4f08decd5fb79a8c46f9",
+        "08738b37e6f18423b5daaf327d440abd6e819b7c25ffebb8ec630759b07d3d1c",
     ),
     (
         "ptbr-visemes",
-        "4f4c49cf410973a753f6bc5a393e1d43fcc06016d3a8f7c42ba1bb8ecd3fa527",
+        "94906b11dae49db149b2ae5e4964a68fef8cede4eb18bc3ef5c35e8964ba4906",
     ),
 ];

@@ -19,7 +19,7 @@ use alloc::vec::Vec;
 use glam::{Mat3, Vec3};
 
 use crate::PlayerError;
-use crate::kernel::{FrameConsts, Kernel, RigIn};
+use crate::kernel::{Axes, FrameConsts, Kernel, RigIn};
 use crate::pose::{JawTransform, Pose};
 use visema_formats::pack::HeadPack;
 
@@ -42,13 +42,11 @@ struct Vert {
 pub struct DeformRig {
     /// The rig vertices grouped for the per-frame loop.
     kernel: Kernel,
-    /// Head → mesh rotation (transpose of the pack's mesh → head rotation).
-    to_mesh: Mat3,
     /// Mesh units per millimetre.
     inv_scale: f32,
     center: Vec3,
-    /// The TMJ centre in the mesh frame, mesh units.
-    center_mesh: Vec3,
+    /// The TMJ centre in the kernel frame (head axes, mesh units, about the mesh origin).
+    center_kernel: Vec3,
     /// The lip pair `[upper, lower]` (copies of their rig data; static if not rig vertices).
     lip: [Vert; 2],
     rest_aperture: f32,
@@ -174,10 +172,11 @@ impl DeformRig {
             })
             .collect();
         drop(verts);
+        let kernel = Kernel::new(&rig_in, Axes::new(f.rotation));
+        let center_kernel = Vec3::from_array(kernel.axes().kernel_of(center_mesh.to_array()));
         let out = DeformRig {
-            kernel: Kernel::new(&rig_in),
-            center_mesh,
-            to_mesh: to_head.transpose(),
+            kernel,
+            center_kernel,
             inv_scale: 1.0 / f.mm_per_unit,
             center,
             lip,
@@ -255,31 +254,20 @@ impl DeformRig {
         positions: &mut [[f32; 3]],
         normals: &mut [[f32; 3]],
     ) {
-        // Everything per frame is mapped to the mesh frame once, so the per-vertex work is a
-        // few multiply-adds: the frame map is affine, so blending in either frame is the same.
+        // Everything per frame is computed once, in the kernel's frame (the head's axes in
+        // mesh units), so the per-vertex work is a few multiply-adds.
         let jaw = JawTransform::new(pose, self.center);
         let rotates = jaw.sin != 0.0 || jaw.cos != 1.0;
-        let m = |v: Vec3| self.to_mesh * v * self.inv_scale;
-        // Jaw displacement in the mesh frame: t + B (p - c), B = Rᵀ (Rj - I) R, c = C in mesh.
-        let rj = Mat3::from_cols(
-            Vec3::X,
-            Vec3::new(0.0, jaw.cos, jaw.sin),
-            Vec3::new(0.0, -jaw.sin, jaw.cos),
-        );
-        let b = if rotates {
-            self.to_mesh * (rj - Mat3::IDENTITY) * self.to_mesh.transpose()
-        } else {
-            Mat3::ZERO
-        };
+        let s = self.inv_scale;
+        let c = self.center_kernel;
         let frame = FrameConsts {
-            up: m(Vec3::from_array(pose.upper)),
-            lo: m(Vec3::from_array(pose.lower)),
-            kx: m(Vec3::new(pose.corner[0], 0.0, 0.0)),
-            kyz: m(Vec3::new(0.0, pose.corner[1], pose.corner[2])),
-            t: m(jaw.t),
-            b: b.to_cols_array(),
-            c: self.center_mesh,
-            one_minus_cos: 1.0 - jaw.cos,
+            up: Vec3::from_array(pose.upper) * s,
+            lo: Vec3::from_array(pose.lower) * s,
+            k: Vec3::from_array(pose.corner) * s,
+            t: [jaw.t.y * s, jaw.t.z * s],
+            c: [c.y, c.z],
+            cos_m1: jaw.cos - 1.0,
+            sin: jaw.sin,
             lips_move: pose.upper != [0.0; 3] || pose.lower != [0.0; 3] || pose.corner != [0.0; 3],
             jaw_moves: rotates || jaw.t != Vec3::ZERO,
         };

@@ -1,13 +1,21 @@
 //! Stage 5b, the per-frame loop of [`deform`](crate::deform): the rig laid out for speed.
 //!
-//! Same formula as the [`deform`](crate::deform) module (ARCHITECTURE.md), evaluated in the
-//! mesh frame with everything that depends only on the pose computed once per frame:
+//! Same formula as the [`deform`](crate::deform) module (ARCHITECTURE.md), with everything that
+//! depends only on the pose computed once per frame:
 //!
+//! * **The head's axes, mesh units.** The loop works in the *kernel frame* ([`Axes`]): the
+//!   head's axes (x right, y forward, z up), in mesh units about the mesh origin. There the
+//!   jaw's rotation is about x and its translation has no x part, so `B = R - I` has four
+//!   non-zero entries (`cos θ - 1` twice, `±sin θ`) and the jaw leaves x alone: about half the
+//!   arithmetic of a general 3×3 in the mesh frame. The bake's frames are signed permutations
+//!   of the mesh axes, which map exactly both ways (results are written back with the sign
+//!   and axis of each coordinate); another rotation is applied with rounding at load and on
+//!   the way out.
 //! * **Coefficients folded at load time.** The lip displacement of a vertex is
-//!   `d = a_up·U + a_lo·L + a_k·K_yz + a_ks·K_x` with `a_up = fu(1-c)`, `a_lo = fl(1-c)`,
-//!   `a_k = (fu+fl)c`, `a_ks = a_k·s`, where `U`, `L`, `K_yz = (0, corner.y, corner.z)` and
-//!   `K_x = (corner.x, 0, 0)` are the pose's vectors mapped to the mesh frame once per frame.
-//!   This is `fu·lerp(U, K, c) + fl·lerp(L, K, c)` with `K = mirror(corner, s)`, regrouped.
+//!   `d = a_up·U + a_lo·L + a_k·(0, K.y, K.z) + a_ks·(K.x, 0, 0)` with `a_up = fu(1-c)`,
+//!   `a_lo = fl(1-c)`, `a_k = (fu+fl)c`, `a_ks = a_k·s`, where `U`, `L` and `K` (the corner)
+//!   are the pose's vectors in mesh units. This is `fu·lerp(U, K', c) + fl·lerp(L, K', c)`
+//!   with `K' = mirror(K, s)`, regrouped.
 //! * **Groups, no per-vertex branches.** At load the rig vertices are split by what moves
 //!   them: *fixed* (all factors 0), *lip* (jaw weight 0), and four jaw groups, with or without
 //!   lip factors and with a full (`w = 1`) or blended (`0 < w < 1`) jaw weight. Each group is
@@ -39,14 +47,16 @@
 //!   lip group, the jaw and lips at rest for the jaw groups) gets the rest positions and normals
 //!   bit for bit, so the rest pose writes the rest buffers exactly.
 //!
-//! Cost per frame: a handful of 3×3 products for the frame constants, then per rig vertex
-//! about 30 flops (lip + jaw + normal) over 32 to 48 bytes of contiguous, read-only rig data
+//! Cost per frame: a few products for the frame constants, then per rig vertex about 60
+//! operations at most (lip + jaw + normal + renormalisation) over 32 to 48 bytes of
+//! contiguous, read-only rig data
 //! and one 24-byte write of its position and normal, mostly in contiguous runs; nothing
 //! allocated.
 //! Load cost: O(rig vertices), 16 to 48 bytes per vertex (fixed: 4, lip: 32, jaw: 32 to 48).
 //!
 //! Results match the straightforward per-vertex evaluation to f32 rounding (the sums are
-//! regrouped): positions within a few ulps of the head's coordinates, normals within ~1e-6.
+//! regrouped): positions within a few ulps of the head's coordinates, normals within ~1e-6
+//! (the unit test checks both against the formula in f64, for a permuted and a tilted frame).
 
 use alloc::vec::Vec;
 use glam::Vec3;
@@ -190,29 +200,77 @@ fn push_chunks(chunks: &mut Vec<(u32, u32)>, start: usize, end: usize) {
     }
 }
 
-/// What one frame needs, mapped to the mesh frame (mesh units).
+/// What one frame needs, in the kernel frame (the head's axes, mesh units; see [`Axes`]).
+/// The jaw rotates about the head's x axis and translates in its y-z plane, so the jaw terms
+/// have no x part.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FrameConsts {
     /// Upper-lip displacement `U`.
     pub up: Vec3,
     /// Lower-lip displacement `L`.
     pub lo: Vec3,
-    /// Corner displacement without its x part, `K_yz`.
-    pub kyz: Vec3,
-    /// The x part of the corner displacement, `K_x` (mirrored by the side).
-    pub kx: Vec3,
-    /// Jaw translation `T`.
-    pub t: Vec3,
-    /// `B = R - I` for the jaw rotation R, column-major.
-    pub b: [f32; 9],
-    /// TMJ centre.
-    pub c: Vec3,
-    /// `1 - cos θ` of the jaw rotation.
-    pub one_minus_cos: f32,
+    /// The corner displacement `K`: x (mirrored by the side), y, z.
+    pub k: Vec3,
+    /// Jaw translation `T` (y, z).
+    pub t: [f32; 2],
+    /// TMJ centre (y, z).
+    pub c: [f32; 2],
+    /// `cos θ - 1` of the jaw rotation (exact in f32 for `cos θ >= 0.5`).
+    pub cos_m1: f32,
+    /// `sin θ` of the jaw rotation.
+    pub sin: f32,
     /// Any lip displacement is non-zero.
     pub lips_move: bool,
     /// The jaw rotates or translates.
     pub jaw_moves: bool,
+}
+
+/// The kernel's frame. The loop works on the head's axes (x right, y forward, z up) in mesh
+/// units about the mesh origin, where the jaw's `R - I` has four non-zero entries instead of
+/// nine and the corner's mirrored part lies on one axis. The bake's frames are signed
+/// permutations of the mesh axes (the `--up`/`--forward` options), which map exactly both
+/// ways; any other rotation is applied with rounding on the way in and on the way out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Axes {
+    /// Kernel axis `k` is `sign[k] ×` mesh axis `axis[k]`; mesh axis `axis[k]` is
+    /// `sign[k] ×` kernel axis `k`.
+    Permuted {
+        /// The mesh axis of each kernel axis.
+        axis: [usize; 3],
+        /// ±1.
+        sign: [f32; 3],
+    },
+    /// `kernel = R mesh`, `mesh = Rᵀ kernel` (R row-major, mesh to head, a proper rotation).
+    Rotated([[f32; 3]; 3]),
+}
+
+impl Axes {
+    /// The axes of a mesh-to-head rotation (row-major).
+    pub fn new(r: [[f32; 3]; 3]) -> Axes {
+        let mut axis = [0usize; 3];
+        let mut sign = [0.0f32; 3];
+        let mut used = [false; 3];
+        for (k, row) in r.iter().enumerate() {
+            let mut nonzero = (0..3).filter(|&j| row[j] != 0.0);
+            match (nonzero.next(), nonzero.next()) {
+                (Some(j), None) if row[j].abs() == 1.0 && !used[j] => {
+                    axis[k] = j;
+                    sign[k] = row[j];
+                    used[j] = true;
+                }
+                _ => return Axes::Rotated(r),
+            }
+        }
+        Axes::Permuted { axis, sign }
+    }
+
+    /// A mesh-frame point or vector in the kernel frame.
+    pub fn kernel_of(self, m: [f32; 3]) -> [f32; 3] {
+        match self {
+            Axes::Permuted { axis, sign } => [0, 1, 2].map(|k| sign[k] * m[axis[k]]),
+            Axes::Rotated(r) => [0, 1, 2].map(|k| r[k][0] * m[0] + r[k][1] * m[1] + r[k][2] * m[2]),
+        }
+    }
 }
 
 /// The compiled copies of the per-frame loop.
@@ -292,6 +350,8 @@ macro_rules! wide_path {
 /// The rig split into groups (see the module docs).
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Kernel {
+    /// The kernel frame.
+    axes: Axes,
     /// All factors 0: always the rest position and normal.
     fixed: Vec<u32>,
     /// Jaw weight 0: lip displacement only, rest normals.
@@ -308,9 +368,11 @@ pub(crate) struct Kernel {
 
 impl Kernel {
     /// Splits validated rig vertices (indices in range and increasing, factors in range,
-    /// finite values) into the groups.
-    pub fn new(verts: &[RigIn]) -> Kernel {
+    /// finite values) into the groups, positions and normals mapped to the kernel frame of
+    /// `axes`.
+    pub fn new(verts: &[RigIn], axes: Axes) -> Kernel {
         let mut k = Kernel {
+            axes,
             fixed: Vec::new(),
             lip: Group::default(),
             jaw_blend: Group::default(),
@@ -319,6 +381,11 @@ impl Kernel {
             lip_jaw_full: Group::default(),
         };
         for v in verts {
+            let v = &RigIn {
+                rest: axes.kernel_of(v.rest),
+                normal: axes.kernel_of(v.normal),
+                ..*v
+            };
             let lip = v.upper != 0.0 || v.lower != 0.0;
             let full = v.jaw == 1.0;
             match (lip, v.jaw != 0.0) {
@@ -348,6 +415,11 @@ impl Kernel {
     /// On x86-64 with `std`, a CPU with AVX-512F or AVX2 runs the same loop compiled for 16 or
     /// 8 lanes (detected once; `VISEMA_MAX_ISA` caps it): the same IEEE operations in the same
     /// order, so the same bits (no fused multiply-add is formed).
+    /// The kernel frame.
+    pub fn axes(&self) -> Axes {
+        self.axes
+    }
+
     pub fn deform(
         &self,
         f: &FrameConsts,
@@ -399,22 +471,40 @@ impl Kernel {
 
         // Jaw weight 0: the lips only; rest normals.
         if f.lips_move {
-            run::<true, false, false, false>(&self.lip, f, positions, normals);
+            run::<true, false, false, false>(&self.lip, f, &self.axes, positions, normals);
             copy_normals(&self.lip.index, rest_normals, normals);
         } else {
             copy(&self.lip.index, positions, normals);
         }
 
         if f.jaw_moves {
-            let poly = f.one_minus_cos * 0.5 <= POLY_MAX_E;
-            run::<false, true, true, false>(&self.jaw_full, f, positions, normals);
-            run::<true, true, true, false>(&self.lip_jaw_full, f, positions, normals);
+            let poly = -f.cos_m1 * 0.5 <= POLY_MAX_E;
+            run::<false, true, true, false>(&self.jaw_full, f, &self.axes, positions, normals);
+            run::<true, true, true, false>(&self.lip_jaw_full, f, &self.axes, positions, normals);
             if poly {
-                run::<false, true, false, true>(&self.jaw_blend, f, positions, normals);
-                run::<true, true, false, true>(&self.lip_jaw_blend, f, positions, normals);
+                run::<false, true, false, true>(&self.jaw_blend, f, &self.axes, positions, normals);
+                run::<true, true, false, true>(
+                    &self.lip_jaw_blend,
+                    f,
+                    &self.axes,
+                    positions,
+                    normals,
+                );
             } else {
-                run::<false, true, false, false>(&self.jaw_blend, f, positions, normals);
-                run::<true, true, false, false>(&self.lip_jaw_blend, f, positions, normals);
+                run::<false, true, false, false>(
+                    &self.jaw_blend,
+                    f,
+                    &self.axes,
+                    positions,
+                    normals,
+                );
+                run::<true, true, false, false>(
+                    &self.lip_jaw_blend,
+                    f,
+                    &self.axes,
+                    positions,
+                    normals,
+                );
             }
         } else {
             // The jaw at rest: jaw-only vertices are unmoved, lip ones get the lips only.
@@ -422,7 +512,7 @@ impl Kernel {
             copy(&self.jaw_blend.index, positions, normals);
             for g in [&self.lip_jaw_full, &self.lip_jaw_blend] {
                 if f.lips_move {
-                    run::<true, false, false, false>(g, f, positions, normals);
+                    run::<true, false, false, false>(g, f, &self.axes, positions, normals);
                     copy_normals(&g.index, rest_normals, normals);
                 } else {
                     copy(&g.index, positions, normals);
@@ -469,6 +559,7 @@ struct Mode {
 fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
     g: &Group,
     f: &FrameConsts,
+    axes: &Axes,
     positions: &mut [[f32; 3]],
     normals: &mut [[f32; 3]],
 ) {
@@ -478,7 +569,7 @@ fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
         full: FULL,
         poly: POLY,
     };
-    run_mode(g, f, positions, normals, mode);
+    run_mode(g, f, axes, positions, normals, mode);
 }
 
 /// See the native [`run`]: here the mode is a runtime value and the loop is shared.
@@ -487,6 +578,7 @@ fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
 fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
     g: &Group,
     f: &FrameConsts,
+    axes: &Axes,
     positions: &mut [[f32; 3]],
     normals: &mut [[f32; 3]],
 ) {
@@ -496,7 +588,7 @@ fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
         full: FULL,
         poly: POLY,
     };
-    run_shared(g, f, positions, normals, mode);
+    run_shared(g, f, axes, positions, normals, mode);
 }
 
 /// The one out-of-line copy of the loop in the wasm build.
@@ -505,11 +597,12 @@ fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
 fn run_shared(
     g: &Group,
     f: &FrameConsts,
+    axes: &Axes,
     positions: &mut [[f32; 3]],
     normals: &mut [[f32; 3]],
     mode: Mode,
 ) {
-    run_mode(g, f, positions, normals, mode);
+    run_mode(g, f, axes, positions, normals, mode);
 }
 
 /// The body of [`run`].
@@ -517,6 +610,7 @@ fn run_shared(
 fn run_mode(
     g: &Group,
     f: &FrameConsts,
+    axes: &Axes,
     positions: &mut [[f32; 3]],
     normals: &mut [[f32; 3]],
     mode: Mode,
@@ -527,31 +621,64 @@ fn run_mode(
         lanes(g, f, start, end, &mut out, mode);
         let index = g.index.get(start..end).unwrap_or(&[]);
         let [o0, o1, o2, o3, o4, o5] = &out;
-        write(positions, index, [o0, o1, o2]);
+        write(positions, index, [o0, o1, o2], axes);
         if mode.jaw {
-            write(normals, index, [o3, o4, o5]);
+            write(normals, index, [o3, o4, o5], axes);
         }
     }
 }
 
-/// Writes lane `l` of `src` (x, y, z arrays) to `dst[index[l]]`: as one contiguous slice when
-/// the indices are consecutive (the chunks of long runs), else vertex by vertex.
+/// Writes lane `l` of `src` (kernel-frame x, y, z arrays) to `dst[index[l]]` in the mesh
+/// frame: as one contiguous slice when the indices are consecutive (the chunks of long runs),
+/// else vertex by vertex.
 #[inline(always)]
-fn write(dst: &mut [[f32; 3]], index: &[u32], src: [&[f32; CHUNK]; 3]) {
+fn write(dst: &mut [[f32; 3]], index: &[u32], src: [&[f32; CHUNK]; 3], axes: &Axes) {
     let len = index.len().min(CHUNK);
-    let (x, y, z) = (&src[0][..len], &src[1][..len], &src[2][..len]);
-    if let (Some(&first), Some(&last)) = (index.first(), index.last())
-        && (last - first) as usize == len - 1
-        && let Some(run) = dst.get_mut(first as usize..first as usize + len)
-    {
-        for (((d, &a), &b), &c) in run.iter_mut().zip(x).zip(y).zip(z) {
-            *d = [a, b, c];
+    let run = match (index.first(), index.last()) {
+        (Some(&first), Some(&last)) if (last - first) as usize == len - 1 => {
+            dst.get_mut(first as usize..first as usize + len)
         }
-        return;
+        _ => None,
+    };
+    match *axes {
+        Axes::Permuted { axis, sign } => {
+            // Mesh axis `axis[k]` is `sign[k] ×` kernel axis `k`: pick the arrays by mesh axis.
+            let mut by_mesh = [(src[0], 1.0f32); 3];
+            for k in 0..3 {
+                by_mesh[axis[k] % 3] = (src[k], sign[k]);
+            }
+            let [(x, sx), (y, sy), (z, sz)] = by_mesh;
+            let (x, y, z) = (&x[..len], &y[..len], &z[..len]);
+            let vertex = |l: usize| [x[l] * sx, y[l] * sy, z[l] * sz];
+            if let Some(run) = run {
+                for (((d, &a), &b), &c) in run.iter_mut().zip(x).zip(y).zip(z) {
+                    *d = [a * sx, b * sy, c * sz];
+                }
+            } else {
+                scatter(dst, index, vertex);
+            }
+        }
+        Axes::Rotated(r) => {
+            let (x, y, z) = (&src[0][..len], &src[1][..len], &src[2][..len]);
+            let back =
+                |a: f32, b: f32, c: f32| [0, 1, 2].map(|j| r[0][j] * a + r[1][j] * b + r[2][j] * c);
+            if let Some(run) = run {
+                for (((d, &a), &b), &c) in run.iter_mut().zip(x).zip(y).zip(z) {
+                    *d = back(a, b, c);
+                }
+            } else {
+                scatter(dst, index, |l| back(x[l], y[l], z[l]));
+            }
+        }
     }
-    for (l, &i) in index.iter().enumerate().take(len) {
+}
+
+/// `dst[index[l]] = vertex(l)` for every lane, skipping indices outside `dst`.
+#[inline(always)]
+fn scatter(dst: &mut [[f32; 3]], index: &[u32], vertex: impl Fn(usize) -> [f32; 3]) {
+    for (l, &i) in index.iter().enumerate().take(CHUNK) {
         if let Some(d) = dst.get_mut(i as usize) {
-            *d = [x[l], y[l], z[l]];
+            *d = vertex(l);
         }
     }
 }
@@ -599,15 +726,17 @@ fn lanes<'a>(
     let [o0, o1, o2, o3, o4, o5] = out;
     let (o0, o1, o2) = (&mut o0[..len], &mut o1[..len], &mut o2[..len]);
     let (o3, o4, o5) = (&mut o3[..len], &mut o4[..len], &mut o5[..len]);
-    let (up, lo, kyz, kx, t, c, b) = (f.up, f.lo, f.kyz, f.kx, f.t, f.c, f.b);
+    let (up, lo, k) = (f.up, f.lo, f.k);
+    let ([ty, tz], [cy, cz], cm1, sn) = (f.t, f.c, f.cos_m1, f.sin);
     for l in 0..len {
         let (x, y, z) = (rx[l], ry[l], rz[l]);
         let (mut dx, mut dy, mut dz) = (0.0f32, 0.0f32, 0.0f32);
         if lip {
+            // d = a_up U + a_lo L + a_k (0, K.y, K.z) + a_ks (K.x, 0, 0).
             let (p, q, r, s) = (a0[l], a1[l], a2[l], a3[l]);
-            dx = p * up.x + q * lo.x + r * kyz.x + s * kx.x;
-            dy = p * up.y + q * lo.y + r * kyz.y + s * kx.y;
-            dz = p * up.z + q * lo.z + r * kyz.z + s * kx.z;
+            dx = p * up.x + q * lo.x + s * k.x;
+            dy = p * up.y + q * lo.y + r * k.y;
+            dz = p * up.z + q * lo.z + r * k.z;
         }
         if !jaw {
             o0[l] = x + dx;
@@ -615,40 +744,36 @@ fn lanes<'a>(
             o2[l] = z + dz;
             continue;
         }
-        // Jaw: d += w (T + B (x + d - C)); x' = x + d.
-        let (ux, uy, uz) = if lip {
-            (x + dx - c.x, y + dy - c.y, z + dz - c.z)
+        // Jaw: d += w (T + B (x + d - C)) with B = R - I, R about x: no x part.
+        let (uy, uz) = if lip {
+            ((y + dy) - cy, (z + dz) - cz)
         } else {
-            (x - c.x, y - c.y, z - c.z)
+            (y - cy, z - cz)
         };
-        let jx = t.x + b[0] * ux + b[3] * uy + b[6] * uz;
-        let jy = t.y + b[1] * ux + b[4] * uy + b[7] * uz;
-        let jz = t.z + b[2] * ux + b[5] * uy + b[8] * uz;
+        let jy = ty + (cm1 * uy - sn * uz);
+        let jz = tz + (sn * uy + cm1 * uz);
         let w = if full { 1.0 } else { ws[l] };
+        o0[l] = x + dx;
         if lip {
-            o0[l] = x + (dx + w * jx);
             o1[l] = y + (dy + w * jy);
             o2[l] = z + (dz + w * jz);
         } else if full {
-            o0[l] = x + jx;
             o1[l] = y + jy;
             o2[l] = z + jz;
         } else {
-            o0[l] = x + w * jx;
             o1[l] = y + w * jy;
             o2[l] = z + w * jz;
         }
         // Normal: n̂ + w B n̂, renormalised for a blended weight.
         let (n0, n1, n2) = (nx[l], ny[l], nz[l]);
-        let bx = b[0] * n0 + b[3] * n1 + b[6] * n2;
-        let by = b[1] * n0 + b[4] * n1 + b[7] * n2;
-        let bz = b[2] * n0 + b[5] * n1 + b[8] * n2;
+        let by = cm1 * n1 - sn * n2;
+        let bz = sn * n1 + cm1 * n2;
         if full {
-            o3[l] = n0 + bx;
+            o3[l] = n0;
             o4[l] = n1 + by;
             o5[l] = n2 + bz;
         } else {
-            let (mx, my, mz) = (n0 + w * bx, n1 + w * by, n2 + w * bz);
+            let (mx, my, mz) = (n0, n1 + w * by, n2 + w * bz);
             let len2 = mx * mx + my * my + mz * mz;
             if poly {
                 let inv = inv_sqrt_1p(len2 - 1.0);
@@ -728,18 +853,30 @@ mod tests {
         let r = angle_deg.to_radians();
         let (s, c) = (libm::sinf(r), libm::cosf(r));
         let l = if lips { 1.0 } else { 0.0 };
+        let moves = if angle_deg != 0.0 { 1.0 } else { 0.0 };
         FrameConsts {
             up: Vec3::new(0.001, 0.002, 0.004) * l,
             lo: Vec3::new(-0.001, 0.003, -0.006) * l,
-            kyz: Vec3::new(0.0, 0.002, -0.001) * l,
-            kx: Vec3::new(0.003, 0.0, 0.0) * l,
-            t: Vec3::new(0.0, 0.001, -0.002) * (angle_deg != 0.0) as u8 as f32,
-            b: [0.0, 0.0, 0.0, 0.0, c - 1.0, s, 0.0, -s, c - 1.0],
-            c: Vec3::new(0.0, -0.05, 0.09),
-            one_minus_cos: 1.0 - c,
+            k: Vec3::new(0.003, 0.002, -0.001) * l,
+            t: [0.001 * moves, -0.002 * moves],
+            c: [-0.05, 0.09],
+            cos_m1: c - 1.0,
+            sin: s,
             lips_move: lips,
             jaw_moves: angle_deg != 0.0,
         }
+    }
+
+    /// The reference head's frame (glTF: +y up, +z forward; head x = -mesh x), a signed
+    /// permutation.
+    const GLTF: [[f32; 3]; 3] = [[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]];
+
+    /// A proper rotation that is not a permutation: GLTF after 20° about (1, 2, 3)/|…|.
+    fn tilted() -> [[f32; 3]; 3] {
+        let q = glam::Mat3::from_axis_angle(Vec3::new(1.0, 2.0, 3.0).normalize(), 0.35);
+        let g = glam::Mat3::from_cols_array_2d(&GLTF).transpose();
+        let r = q * g;
+        [0, 1, 2].map(|k| r.row(k).to_array())
     }
 
     type Buffers = (Vec<[f32; 3]>, Vec<[f32; 3]>);
@@ -757,11 +894,20 @@ mod tests {
         out
     }
 
-    /// The formula of the module docs, one vertex at a time, in f64.
-    fn reference(v: &RigIn, f: &FrameConsts) -> ([f64; 3], [f64; 3]) {
+    /// The formula of the module docs, one vertex at a time, in f64, in the head's axes
+    /// (`R` mesh to head), mapped back to the mesh frame.
+    fn reference(v: &RigIn, f: &FrameConsts, r: [[f32; 3]; 3]) -> ([f64; 3], [f64; 3]) {
+        let r = r.map(|row| row.map(f64::from));
+        let to_head = |m: [f32; 3]| [0, 1, 2].map(|k| (0..3).map(|j| r[k][j] * m[j] as f64).sum());
+        let to_mesh =
+            |h: [f64; 3]| -> [f64; 3] { [0, 1, 2].map(|j| (0..3).map(|k| r[k][j] * h[k]).sum()) };
         let g = |a: Vec3| [a.x as f64, a.y as f64, a.z as f64];
-        let (up, lo, kyz, kx, t, c) = (g(f.up), g(f.lo), g(f.kyz), g(f.kx), g(f.t), g(f.c));
-        let b: [f64; 9] = f.b.map(f64::from);
+        let (up, lo, kc) = (g(f.up), g(f.lo), g(f.k));
+        let (cm1, sn) = (f.cos_m1 as f64, f.sin as f64);
+        let (t, c) = (
+            [0.0, f.t[0] as f64, f.t[1] as f64],
+            [0.0, f.c[0] as f64, f.c[1] as f64],
+        );
         let (fu, fl, cb, sd, w) = (
             v.upper as f64,
             v.lower as f64,
@@ -769,32 +915,41 @@ mod tests {
             v.side as f64,
             v.jaw as f64,
         );
-        let bm = |x: [f64; 3]| [0, 1, 2].map(|r| b[r] * x[0] + b[3 + r] * x[1] + b[6 + r] * x[2]);
-        let mut p = [0.0; 3];
-        for k in 0..3 {
-            let kk = kyz[k] + sd * kx[k];
-            let d = fu * (up[k] + cb * (kk - up[k])) + fl * (lo[k] + cb * (kk - lo[k]));
-            p[k] = v.rest[k] as f64 + d;
-        }
+        // B = R - I for the rotation about x.
+        let bm = |x: [f64; 3]| [0.0, cm1 * x[1] - sn * x[2], sn * x[1] + cm1 * x[2]];
+        let kk = [sd * kc[0], kc[1], kc[2]];
+        let q: [f64; 3] = to_head(v.rest);
+        let p: [f64; 3] = [0, 1, 2].map(|k| {
+            q[k] + fu * (up[k] + cb * (kk[k] - up[k])) + fl * (lo[k] + cb * (kk[k] - lo[k]))
+        });
         let jb = bm([p[0] - c[0], p[1] - c[1], p[2] - c[2]]);
         let pos = [0, 1, 2].map(|k| p[k] + w * (t[k] + jb[k]));
-        let n = v.normal.map(f64::from);
+        let n: [f64; 3] = to_head(v.normal);
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
         let n = n.map(|x| x / len);
         let bn = bm(n);
         let m = [0, 1, 2].map(|k| n[k] + w * bn[k]);
         let ml = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
-        (pos, m.map(|x| x / ml))
+        (to_mesh(pos), to_mesh(m.map(|x| x / ml)))
     }
 
     /// Every compiled path gives the same bits, writes every rig vertex and nothing else, and
     /// matches the formula (f64) to f32 rounding, for poses on the polynomial and the
-    /// `1/sqrt` sides of the normal renormalisation, with the lips or the jaw at rest.
+    /// `1/sqrt` sides of the normal renormalisation, with the lips or the jaw at rest, for a
+    /// frame that permutes the mesh axes and for one that does not.
     #[test]
     fn every_path_same_bits_and_the_formula() {
+        assert!(matches!(Axes::new(GLTF), Axes::Permuted { .. }));
+        assert!(matches!(Axes::new(tilted()), Axes::Rotated(_)));
+        for rotation in [GLTF, tilted()] {
+            check_paths(rotation);
+        }
+    }
+
+    fn check_paths(rotation: [[f32; 3]; 3]) {
         let mut rng = Rng(0x5eed_1234_abcd_0001);
         let verts = rig(&mut rng);
-        let k = Kernel::new(&verts);
+        let k = Kernel::new(&verts, Axes::new(rotation));
         let contiguous = [
             &k.lip,
             &k.jaw_blend,
@@ -884,7 +1039,7 @@ mod tests {
                 );
             }
             for v in &verts {
-                let (p, n) = reference(v, &f);
+                let (p, n) = reference(v, &f, rotation);
                 let i = v.index as usize;
                 for c in 0..3 {
                     assert!(

@@ -64,6 +64,12 @@ const phones = [["b", 0.0, 0.08], ["o", 0.08, 0.25], ["l", 0.25, 0.32], ["a", 0.
 for (const [p, a, b] of phones) if (push(h, p, a, b) !== 0) fail(`push ${p}`);
 if (x.visema_pose_at(h, 0.5) !== 1) fail("pose before finish should be NOT_YET");
 x.visema_finish(h);
+// FNV-1a (32-bit) of every frame's positions then normals (f32 little-endian), for the Rust
+// test to compare with the native player's frames: the same bits on every platform.
+let fnv = 0x811c9dc5;
+const hashBytes = (bytes) => {
+  for (let i = 0; i < bytes.length; i++) fnv = Math.imul(fnv ^ bytes[i], 0x01000193) >>> 0;
+};
 let maxMove = 0;
 for (let k = 0; k < 40; k++) {
   if (x.visema_pose_at(h, k / 25) !== 0) fail(`pose_at frame ${k}`);
@@ -74,6 +80,8 @@ for (let k = 0; k < 40; k++) {
     if (!Number.isFinite(pos[i]) || !Number.isFinite(nrm[i])) fail(`frame ${k}: non-finite value`);
     maxMove = Math.max(maxMove, Math.abs(pos[i] - rest[i]));
   }
+  hashBytes(new Uint8Array(pos.buffer, pos.byteOffset, pos.byteLength));
+  hashBytes(new Uint8Array(nrm.buffer, nrm.byteOffset, nrm.byteLength));
 }
 if (maxMove <= 0) fail("the mouth never moved");
 x.visema_pose_at(h, 10.0);
@@ -90,5 +98,5 @@ const after20 = x.memory.buffer.byteLength;
 if (after20 > after2) fail(`memory grew from ${after2} to ${after20} bytes over 18 more loads`);
 
 console.log(
-  `wasm smoke test ok: ${n} vertices, lips moved up to ${maxMove.toPrecision(3)} mesh units, memory ${after20} bytes after 20 loads`,
+  `wasm smoke test ok: ${n} vertices, lips moved up to ${maxMove.toPrecision(3)} mesh units, memory ${after20} bytes after 20 loads, frames fnv1a32 ${fnv.toString(16).padStart(8, "0")}`,
 );

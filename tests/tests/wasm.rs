@@ -56,7 +56,55 @@ fn wasm_module_plays_the_reference_head() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(String::from_utf8_lossy(&out.stdout).contains("wasm smoke test ok"));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("wasm smoke test ok"), "{stdout}");
+    let wasm_hash = stdout
+        .split("frames fnv1a32 ")
+        .nth(1)
+        .and_then(|h| u32::from_str_radix(h.trim(), 16).ok())
+        .expect("smoke.mjs prints the frames' hash");
+    assert_eq!(
+        wasm_hash,
+        native_frames_hash(),
+        "the wasm32 runtime's frames differ from the native player's (same pack, same phones)"
+    );
+}
+
+/// FNV-1a (32-bit) of the native player's frames for the phones and times of
+/// `player/wasm/smoke.mjs`: positions then normals, f32 little-endian, 40 frames at 25 fps.
+fn native_frames_hash() -> u32 {
+    use visema_player::{Player, Pose};
+    let player = Player::from_pack(visema_tests::reference_pack()).expect("player");
+    let phones = [
+        ("b", 0.0, 0.08),
+        ("o", 0.08, 0.25),
+        ("l", 0.25, 0.32),
+        ("a", 0.32, 0.55),
+    ];
+    let stream = player
+        .batch(phones.iter().copied(), Default::default())
+        .expect("phones");
+    let (mut pos, mut nrm) = (
+        player.rest_positions().to_vec(),
+        player.rest_normals().to_vec(),
+    );
+    let mut fnv: u32 = 0x811c_9dc5;
+    let mut moved = false;
+    for k in 0..40 {
+        let pose = stream.pose_at(k as f64 / 25.0).unwrap_or(Pose::REST);
+        player.deform(&pose, &mut pos, &mut nrm).expect("deform");
+        moved |= pos != player.rest_positions();
+        for b in pos
+            .iter()
+            .chain(&nrm)
+            .flatten()
+            .flat_map(|c| c.to_le_bytes())
+        {
+            fnv = (fnv ^ u32::from(b)).wrapping_mul(0x0100_0193);
+        }
+    }
+    assert!(moved, "the phones never moved the mouth");
+    fnv
 }
 
 /// The wasm32 target is installed, or installing it failed (why).
