@@ -52,7 +52,7 @@
 //! contiguous, read-only rig data
 //! and one 24-byte write of its position and normal, mostly in contiguous runs; nothing
 //! allocated.
-//! Load cost: O(rig vertices), 16 to 48 bytes per vertex (fixed: 4, lip: 32, jaw: 32 to 48).
+//! Load cost: O(rig vertices), 16 to 48 bytes per vertex (fixed: 16, lip: 32, jaw: 32 to 48).
 //!
 //! Results match the straightforward per-vertex evaluation to f32 rounding (the sums are
 //! regrouped): positions within a few ulps of the head's coordinates, normals within ~1e-6
@@ -353,7 +353,7 @@ pub(crate) struct Kernel {
     /// The kernel frame.
     axes: Axes,
     /// All factors 0: always the rest position and normal.
-    fixed: Vec<u32>,
+    fixed: Group,
     /// Jaw weight 0: lip displacement only, rest normals.
     lip: Group,
     /// No lip factors, `0 < w < 1`.
@@ -373,7 +373,7 @@ impl Kernel {
     pub fn new(verts: &[RigIn], axes: Axes) -> Kernel {
         let mut k = Kernel {
             axes,
-            fixed: Vec::new(),
+            fixed: Group::default(),
             lip: Group::default(),
             jaw_blend: Group::default(),
             jaw_full: Group::default(),
@@ -389,7 +389,7 @@ impl Kernel {
             let lip = v.upper != 0.0 || v.lower != 0.0;
             let full = v.jaw == 1.0;
             match (lip, v.jaw != 0.0) {
-                (false, false) => k.fixed.push(v.index),
+                (false, false) => k.fixed.push(v, false, false, false),
                 (true, false) => k.lip.push(v, true, false, false),
                 (false, true) if full => k.jaw_full.push(v, false, true, false),
                 (false, true) => k.jaw_blend.push(v, false, true, true),
@@ -398,6 +398,7 @@ impl Kernel {
             }
         }
         for g in [
+            &mut k.fixed,
             &mut k.lip,
             &mut k.jaw_blend,
             &mut k.jaw_full,
@@ -456,25 +457,18 @@ impl Kernel {
     #[inline(always)]
     fn deform_body(&self, f: &FrameConsts, io: Io<'_>) {
         let (rest_positions, rest_normals, positions, normals) = io;
-        let copy = |index: &[u32], positions: &mut [[f32; 3]], normals: &mut [[f32; 3]]| {
-            for &i in index {
-                let i = i as usize;
-                if let (Some(p), Some(r)) = (positions.get_mut(i), rest_positions.get(i)) {
-                    *p = *r;
-                }
-                if let (Some(n), Some(r)) = (normals.get_mut(i), rest_normals.get(i)) {
-                    *n = *r;
-                }
-            }
+        let copy = |g: &Group, positions: &mut [[f32; 3]], normals: &mut [[f32; 3]]| {
+            copy_rest(g, rest_positions, positions);
+            copy_rest(g, rest_normals, normals);
         };
         copy(&self.fixed, positions, normals);
 
         // Jaw weight 0: the lips only; rest normals.
         if f.lips_move {
             run::<true, false, false, false>(&self.lip, f, &self.axes, positions, normals);
-            copy_normals(&self.lip.index, rest_normals, normals);
+            copy_rest(&self.lip, rest_normals, normals);
         } else {
-            copy(&self.lip.index, positions, normals);
+            copy(&self.lip, positions, normals);
         }
 
         if f.jaw_moves {
@@ -508,25 +502,41 @@ impl Kernel {
             }
         } else {
             // The jaw at rest: jaw-only vertices are unmoved, lip ones get the lips only.
-            copy(&self.jaw_full.index, positions, normals);
-            copy(&self.jaw_blend.index, positions, normals);
+            copy(&self.jaw_full, positions, normals);
+            copy(&self.jaw_blend, positions, normals);
             for g in [&self.lip_jaw_full, &self.lip_jaw_blend] {
                 if f.lips_move {
                     run::<true, false, false, false>(g, f, &self.axes, positions, normals);
-                    copy_normals(&g.index, rest_normals, normals);
+                    copy_rest(g, rest_normals, normals);
                 } else {
-                    copy(&g.index, positions, normals);
+                    copy(g, positions, normals);
                 }
             }
         }
     }
 }
 
-fn copy_normals(index: &[u32], rest_normals: &[[f32; 3]], normals: &mut [[f32; 3]]) {
-    for &i in index {
-        let i = i as usize;
-        if let (Some(n), Some(r)) = (normals.get_mut(i), rest_normals.get(i)) {
-            *n = *r;
+/// `dst[i] = rest[i]` for every vertex `i` of the group: runs as slice copies, the rest one by
+/// one; vertices outside either buffer are skipped.
+fn copy_rest(g: &Group, rest: &[[f32; 3]], dst: &mut [[f32; 3]]) {
+    for &(start, len) in &g.chunks {
+        let index = g
+            .index
+            .get(start as usize..(start + len) as usize)
+            .unwrap_or(&[]);
+        if let (Some(&first), Some(&last)) = (index.first(), index.last()) {
+            let range = first as usize..last as usize + 1;
+            if range.len() == index.len()
+                && let (Some(d), Some(r)) = (dst.get_mut(range.clone()), rest.get(range))
+            {
+                d.copy_from_slice(r);
+                continue;
+            }
+        }
+        for &i in index {
+            if let (Some(d), Some(r)) = (dst.get_mut(i as usize), rest.get(i as usize)) {
+                *d = *r;
+            }
         }
     }
 }
