@@ -564,7 +564,6 @@ struct Mode {
 /// copy is branch-free and vectorised. The wasm build (the size-optimised runtime) shares
 /// one copy with the mode tested per lane: the same operations in the same order, so the same
 /// bits, in about a seventh of the code.
-#[cfg(not(target_arch = "wasm32"))]
 #[inline(always)]
 fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
     g: &Group,
@@ -579,25 +578,9 @@ fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
         full: FULL,
         poly: POLY,
     };
+    #[cfg(not(target_arch = "wasm32"))]
     run_mode(g, f, axes, positions, normals, mode);
-}
-
-/// See the native [`run`]: here the mode is a runtime value and the loop is shared.
-#[cfg(target_arch = "wasm32")]
-#[inline(always)]
-fn run<const LIP: bool, const JAW: bool, const FULL: bool, const POLY: bool>(
-    g: &Group,
-    f: &FrameConsts,
-    axes: &Axes,
-    positions: &mut [[f32; 3]],
-    normals: &mut [[f32; 3]],
-) {
-    let mode = Mode {
-        lip: LIP,
-        jaw: JAW,
-        full: FULL,
-        poly: POLY,
-    };
+    #[cfg(target_arch = "wasm32")]
     run_shared(g, f, axes, positions, normals, mode);
 }
 

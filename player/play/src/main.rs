@@ -1,7 +1,7 @@
 //! `visema-play`: the desktop command around the visema runtime. Run with no arguments for the
 //! demo on the embedded reference head and sample utterance (results under `out/`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -10,6 +10,7 @@ use visema_play::error::Result;
 use visema_play::input::TranscriptOptions;
 use visema_play::render::Framing;
 use visema_play::timeline::{self, Clock};
+use visema_player::Stream;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -54,6 +55,20 @@ impl PhoneOpts {
             },
             lang: self.lang.clone(),
         }
+    }
+
+    /// Loads the pack and the phones and streams the phones through the player, then runs
+    /// `then` on them: what trace, render, export and plot share.
+    fn play<T>(
+        &self,
+        pack: &Path,
+        phones: PathBuf,
+        quiet: bool,
+        then: impl FnOnce(&cmd::Loaded, &Stream<'_>) -> Result<T>,
+    ) -> Result<T> {
+        let l = cmd::load(pack, &self.to_args(phones), quiet)?;
+        let stream = timeline::stream(&l.player, &l.phones, self.strict, quiet)?;
+        then(&l, &stream)
     }
 }
 
@@ -248,10 +263,10 @@ fn run(cli: Cli) -> Result<()> {
             output,
         } => {
             let fps = timeline::check_fps(fps)?;
-            let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
-            let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
-            let dur = cmd::render::duration(&l, audio.as_deref(), fps, quiet)?;
-            let text = cmd::trace::csv(&l, &stream, Clock::checked(dur, fps)?)?;
+            let text = opts.play(&pack, phones, quiet, |l, stream| {
+                let dur = cmd::render::duration(l, audio.as_deref(), fps, quiet)?;
+                cmd::trace::csv(l, stream, Clock::checked(dur, fps)?)
+            })?;
             cmd::emit(output.as_deref(), text.as_bytes())
         }
         Command::Pose {
@@ -292,8 +307,6 @@ fn run(cli: Cli) -> Result<()> {
             output,
         } => {
             let fps = timeline::check_fps(fps)?;
-            let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
-            let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
             let args = cmd::render::RenderArgs {
                 audio,
                 fps,
@@ -305,7 +318,9 @@ fn run(cli: Cli) -> Result<()> {
                 supersample,
                 quiet,
             };
-            let r = cmd::render::run(&l, &stream, &args, &output)?;
+            let r = opts.play(&pack, phones, quiet, |l, stream| {
+                cmd::render::run(l, stream, &args, &output)
+            })?;
             say(format!(
                 "wrote {} ({} frames at {} fps{})",
                 output.display(),
@@ -323,10 +338,11 @@ fn run(cli: Cli) -> Result<()> {
             output,
         } => {
             let fps = timeline::check_fps(fps)?;
-            let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
-            let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
-            let clock = Clock::checked(l.phones.end(), fps)?;
-            cmd::export::run(&l, &stream, clock, &output)?;
+            let clock = opts.play(&pack, phones, quiet, |l, stream| {
+                let clock = Clock::checked(l.phones.end(), fps)?;
+                cmd::export::run(l, stream, clock, &output)?;
+                Ok(clock)
+            })?;
             say(format!(
                 "wrote {} ({} keyframes at {} fps)",
                 output.display(),
@@ -343,9 +359,9 @@ fn run(cli: Cli) -> Result<()> {
             output,
         } => {
             let fps = timeline::check_fps(fps)?;
-            let l = cmd::load(&pack, &opts.to_args(phones), quiet)?;
-            let stream = timeline::stream(&l.player, &l.phones, opts.strict, quiet)?;
-            cmd::plot::run(&l, &stream, Clock::checked(l.phones.end(), fps)?, &output)?;
+            opts.play(&pack, phones, quiet, |l, stream| {
+                cmd::plot::run(l, stream, Clock::checked(l.phones.end(), fps)?, &output)
+            })?;
             say(format!("wrote {}", output.display()));
             Ok(())
         }
