@@ -253,6 +253,44 @@ pub enum ErrorKind {
     /// JSON nested deeper than the reader allows.
     #[error("JSON nested too deeply")]
     JsonTooDeep,
+    /// JSON that is none of the transcription schemas read (the player's, Gentle's, the
+    /// Montreal Forced Aligner's).
+    #[error(
+        "JSON of an unknown schema ({found}); read are the player's {{\"segments\": [...]}}, Gentle's {{\"words\": [...]}} and the Montreal Forced Aligner's {{\"tiers\": {{...}}}}"
+    )]
+    UnknownJsonSchema {
+        /// What the file has instead (e.g. `an object with keys "a", "b"`).
+        found: String,
+    },
+    /// A Gentle word whose phone durations, added from its start, end more than 1 ms after the
+    /// word's end.
+    #[error(
+        "word {index} (\"{word}\", {start:.3}-{end:.3} s): its phones last until {phones_end:.3} s, past the word's end"
+    )]
+    PhonesOverrunWord {
+        /// 1-based index of the word in the file's `words`.
+        index: usize,
+        /// The word (abridged).
+        word: String,
+        /// Word start, seconds.
+        start: f64,
+        /// Word end, seconds.
+        end: f64,
+        /// Where its phones end, seconds.
+        phones_end: f64,
+    },
+    /// A Gentle word aligned in time but without phones, so nothing to show for it.
+    #[error("word {index} (\"{word}\", {start:.3}-{end:.3} s) is aligned but has no phones")]
+    WordWithoutPhones {
+        /// 1-based index of the word in the file's `words`.
+        index: usize,
+        /// The word (abridged).
+        word: String,
+        /// Word start, seconds.
+        start: f64,
+        /// Word end, seconds.
+        end: f64,
+    },
 }
 
 fn list(items: &[String]) -> String {

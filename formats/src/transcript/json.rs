@@ -1,4 +1,8 @@
-//! The player's JSON:
+//! Transcriptions in JSON: the player's own schema and the output of two forced aligners, told
+//! apart by their keys. A small JSON parser of our own (no `std` needed) gives every error a line
+//! and column; nesting deeper than 32 levels is rejected. Times are seconds throughout.
+//!
+//! **The player's JSON** (what [`super::Transcript::to_json`] writes):
 //!
 //! ```json
 //! {"format":"visema-transcript","version":1,"segments":[
@@ -7,14 +11,45 @@
 //! ]}
 //! ```
 //!
-//! `start` and `end` are seconds, `label` a string (empty for a pause). When reading, `format`
-//! and `version` are optional (if present they must be `"visema-transcript"` and `1`), other
-//! keys are ignored, and a bare array of segment objects is accepted too. A small JSON parser of
-//! our own (no `std` needed) gives every error a line and column; nesting deeper than 32 levels
-//! is rejected.
+//! `label` is a string (empty for a pause). `format` and `version` are optional (if present they
+//! must be `"visema-transcript"` and `1`), other keys are ignored, and a bare array of segment
+//! objects is accepted too. An object with a `segments`, `format` or `version` key is read as
+//! this schema.
+//!
+//! **Gentle** (lowerquality/gentle, `align.py` or its web service): an object with `transcript`
+//! and `words`, each word
+//! `{"case":"success","word":"the","alignedWord":"the","start":0.3,"end":0.53,
+//! "phones":[{"phone":"dh_B","duration":0.07},{"phone":"ah_E","duration":0.16}]}`.
+//! One segment per phone: the phones follow each other from the word's `start`, each lasting its
+//! `duration`; the boundaries (sums of decimals) are rounded to the nearest nanosecond, and one
+//! that passes the word's `end` by at most 1 ms is moved back to it (more than 1 ms is an
+//! error naming the word). The label is the phone without Gentle's word-position suffix
+//! (`_B`, `_I`, `_E`, `_S`), case kept: `dh_B` gives `dh`, `oov_S` gives `oov` (Gentle's
+//! phone for a word missing from its dictionary, which no alphabet maps). Words with
+//! `"case":"success"` and `"not-found-in-transcript"` (sounds heard but not in the text, e.g.
+//! "um", which carry times and phones) are read; words of any other case
+//! (`"not-found-in-audio"`: no times) are skipped, and so are words with no `case` and no
+//! `start`. A read word needs `start`, `end` (or `duration`) and at least one phone. Gaps
+//! between words are pauses. An object with `words` or `transcript` (and no `segments`) is read
+//! as this schema; one with only a `transcript` (Gentle aligned nothing) is an empty
+//! transcription.
+//!
+//! **Montreal Forced Aligner** (`mfa align ... --output_format json`): an object with `start`,
+//! `end` and `tiers`, an object from tier name to `{"type":"interval","entries":[[start, end,
+//! "label"], ...]}`. Tier names are `words` and `phones`, or `<speaker> - words` and
+//! `<speaker> - phones` when the file has several speakers. praatio's JSON (`"type":
+//! "IntervalTier"`) and its `textgrid_json` variant (`tiers` an array of `{"name", "class",
+//! "entries"}`) are read the same way. The tier read is the one named by the tier option (exact
+//! name, else case-insensitive), else the one named `phones` (case-insensitive), else the only
+//! interval tier whose name ends with `phones`; otherwise the error lists the tiers. A tier
+//! whose `type`/`class` is not `interval`/`IntervalTier` (e.g. a point tier) is never chosen.
+//! Each entry is a segment (labels trimmed; empty ones are pauses). An object with `tiers` is
+//! read as this schema.
+//!
+//! Any other JSON is an [`ErrorKind::UnknownJsonSchema`] error naming the three schemas.
 
 use super::error::{ErrorKind, Fail, abridge};
-use super::{Located, Segment, Transcript, validate};
+use super::{Located, OVERLAP_EPS, Segment, Transcript, validate};
 use alloc::format;
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -384,7 +419,97 @@ fn kind_name(v: &Value) -> &'static str {
     }
 }
 
-pub(crate) fn read(s: &str) -> Result<Transcript, Fail> {
+/// A member of a parsed object: key, key offset, value, value offset.
+type Member = (String, usize, Value, usize);
+
+/// Which schema an object follows, from its keys.
+enum Schema {
+    Player,
+    Gentle,
+    Mfa,
+    Unknown,
+}
+
+fn schema(members: &[Member]) -> Schema {
+    let has = |key: &str| members.iter().any(|m| m.0 == key);
+    if has("segments") || has("format") || has("version") {
+        Schema::Player
+    } else if has("words") || has("transcript") {
+        Schema::Gentle
+    } else if has("tiers") {
+        Schema::Mfa
+    } else {
+        Schema::Unknown
+    }
+}
+
+/// The error for JSON that is none of the schemas read, at the root value.
+fn unknown_schema(root: &Value, at: usize) -> Fail {
+    let found = match root {
+        Value::Obj(members) if members.is_empty() => String::from("an empty object"),
+        Value::Obj(members) => {
+            let mut s = String::from("an object with keys ");
+            for (i, m) in members.iter().take(5).enumerate() {
+                if i > 0 {
+                    s.push_str(", ");
+                }
+                s.push('"');
+                s.push_str(&abridge(&m.0));
+                s.push('"');
+            }
+            if members.len() > 5 {
+                s.push_str(", ...");
+            }
+            s
+        }
+        other => String::from(kind_name(other)),
+    };
+    Fail::at(at, ErrorKind::UnknownJsonSchema { found })
+}
+
+/// Stores a member's value in its slot; a second occurrence of the key is an error.
+fn set<T>(slot: &mut Option<T>, value: T, key: &str, kat: usize) -> Result<(), Fail> {
+    if slot.is_some() {
+        return Err(err(kat, format!("duplicate key \"{key}\"")));
+    }
+    *slot = Some(value);
+    Ok(())
+}
+
+/// A time or duration in seconds: a number (`null` is reported as a time that is not finite).
+fn seconds(key: &str, v: Value, vat: usize) -> Result<(f64, usize), Fail> {
+    match v {
+        Value::Num(x) => Ok((x, vat)),
+        Value::Null => Err(Fail::at(
+            vat,
+            ErrorKind::NotFinite {
+                text: String::from("null"),
+            },
+        )),
+        other => Err(err(
+            vat,
+            format!(
+                "\"{key}\" must be a number (seconds), found {}",
+                kind_name(&other)
+            ),
+        )),
+    }
+}
+
+/// A string member.
+fn text_of(key: &str, v: Value, vat: usize) -> Result<String, Fail> {
+    match v {
+        Value::Str(s) => Ok(s),
+        other => Err(err(
+            vat,
+            format!("\"{key}\" must be a string, found {}", kind_name(&other)),
+        )),
+    }
+}
+
+/// Reads JSON text in any of the schemas of the module docs. `tier` chooses the tier of a
+/// Montreal Forced Aligner file (ignored by the other schemas).
+pub(crate) fn read(s: &str, tier: Option<&str>) -> Result<Transcript, Fail> {
     let mut p = P {
         s: s.as_bytes(),
         i: 0,
@@ -397,47 +522,46 @@ pub(crate) fn read(s: &str) -> Result<Transcript, Fail> {
             format!("trailing text after the JSON value: {}", p.found()),
         ));
     }
-    let segs = match root {
-        Value::Arr(items) => items,
-        Value::Obj(members) => {
-            let mut segs = None;
-            for (k, kat, v, vat) in members {
-                match (k.as_str(), v) {
-                    ("format", Value::Str(f)) if f == FORMAT_NAME => {}
-                    ("format", _) => {
-                        return Err(err(vat, format!("\"format\" must be \"{FORMAT_NAME}\"")));
-                    }
-                    ("version", Value::Num(1.0)) => {}
-                    ("version", _) => {
-                        return Err(err(vat, "unsupported \"version\" (this reader knows 1)"));
-                    }
-                    ("segments", Value::Arr(items)) => {
-                        if segs.is_some() {
-                            return Err(err(kat, "duplicate key \"segments\""));
-                        }
-                        segs = Some(items);
-                    }
-                    ("segments", other) => {
-                        return Err(err(
-                            vat,
-                            format!("\"segments\" must be an array, found {}", kind_name(&other)),
-                        ));
-                    }
-                    _ => {}
-                }
+    match root {
+        Value::Arr(items) => player_segments(items),
+        Value::Obj(members) => match schema(&members) {
+            Schema::Player => player(members, root_at),
+            Schema::Gentle => gentle(members),
+            Schema::Mfa => mfa(members, root_at, tier),
+            Schema::Unknown => Err(unknown_schema(&Value::Obj(members), root_at)),
+        },
+        other => Err(unknown_schema(&other, root_at)),
+    }
+}
+
+/// The player's schema, as an object.
+fn player(members: Vec<Member>, root_at: usize) -> Result<Transcript, Fail> {
+    let mut segs = None;
+    for (k, kat, v, vat) in members {
+        match (k.as_str(), v) {
+            ("format", Value::Str(f)) if f == FORMAT_NAME => {}
+            ("format", _) => {
+                return Err(err(vat, format!("\"format\" must be \"{FORMAT_NAME}\"")));
             }
-            segs.ok_or_else(|| err(root_at, "no \"segments\" array"))?
+            ("version", Value::Num(1.0)) => {}
+            ("version", _) => {
+                return Err(err(vat, "unsupported \"version\" (this reader knows 1)"));
+            }
+            ("segments", Value::Arr(items)) => set(&mut segs, items, "segments", kat)?,
+            ("segments", other) => {
+                return Err(err(
+                    vat,
+                    format!("\"segments\" must be an array, found {}", kind_name(&other)),
+                ));
+            }
+            _ => {}
         }
-        other => {
-            return Err(err(
-                root_at,
-                format!(
-                    "expected an object with \"segments\", found {}",
-                    kind_name(&other)
-                ),
-            ));
-        }
-    };
+    }
+    player_segments(segs.ok_or_else(|| err(root_at, "no \"segments\" array"))?)
+}
+
+/// The player's segment objects.
+fn player_segments(segs: Vec<(Value, usize)>) -> Result<Transcript, Fail> {
     let mut items = Vec::with_capacity(segs.len());
     for (n, (v, at)) in segs.into_iter().enumerate() {
         let Value::Obj(members) = v else {
@@ -452,48 +576,16 @@ pub(crate) fn read(s: &str) -> Result<Transcript, Fail> {
         };
         let (mut start, mut end, mut label) = (None, None, None);
         for (k, kat, v, vat) in members {
-            let slot = match k.as_str() {
-                "start" => &mut start,
-                "end" => &mut end,
+            match k.as_str() {
+                "start" => set(&mut start, seconds(&k, v, vat)?, &k, kat)?,
+                "end" => set(&mut end, seconds(&k, v, vat)?, &k, kat)?,
                 "label" => {
                     if label.is_some() {
                         return Err(err(kat, "duplicate key \"label\""));
                     }
-                    match v {
-                        Value::Str(s) => label = Some(s),
-                        other => {
-                            return Err(err(
-                                vat,
-                                format!("\"label\" must be a string, found {}", kind_name(&other)),
-                            ));
-                        }
-                    }
-                    continue;
+                    label = Some(text_of(&k, v, vat)?);
                 }
-                _ => continue,
-            };
-            if slot.is_some() {
-                return Err(err(kat, format!("duplicate key \"{k}\"")));
-            }
-            match v {
-                Value::Num(x) => *slot = Some((x, vat)),
-                Value::Null => {
-                    return Err(Fail::at(
-                        vat,
-                        ErrorKind::NotFinite {
-                            text: String::from("null"),
-                        },
-                    ));
-                }
-                other => {
-                    return Err(err(
-                        vat,
-                        format!(
-                            "\"{k}\" must be a number (seconds), found {}",
-                            kind_name(&other)
-                        ),
-                    ));
-                }
+                _ => {}
             }
         }
         let missing = |what: &str| err(at, format!("segment {} has no \"{what}\"", n + 1));
@@ -507,4 +599,379 @@ pub(crate) fn read(s: &str) -> Result<Transcript, Fail> {
         });
     }
     validate(items, "segment")
+}
+
+/// How far (seconds) a Gentle word's phones may run past the word's end before it is an error;
+/// up to this much, the phone boundaries are moved back to the word's end.
+const GENTLE_OVERRUN: f64 = 1e-3;
+
+/// A time rounded to the nearest nanosecond, which removes the binary noise of summed decimal
+/// durations (`0.5 + 0.05` gives `0.55`, as written in the file). Times of 52 days or more (and
+/// non-finite ones) are returned as they are. Written without `f64::round`, which `core` lacks.
+fn round_ns(t: f64) -> f64 {
+    let x = t * 1e9;
+    // 4.5e15 < 2^53: the integer part fits an i64 and converts back exactly.
+    if !(x > -4.5e15 && x < 4.5e15) {
+        return t;
+    }
+    let whole = x as i64;
+    let frac = x - whole as f64;
+    let n = if frac >= 0.5 {
+        whole + 1
+    } else if frac <= -0.5 {
+        whole - 1
+    } else {
+        whole
+    };
+    n as f64 / 1e9
+}
+
+/// A Gentle phone label without its word-position suffix (`dh_B` -> `dh`), trimmed.
+fn gentle_phone(label: &str) -> &str {
+    let t = label.trim();
+    match t.rsplit_once('_') {
+        Some((base, "B" | "I" | "E" | "S")) if !base.is_empty() => base,
+        _ => t,
+    }
+}
+
+/// Gentle's output (see the module docs).
+fn gentle(members: Vec<Member>) -> Result<Transcript, Fail> {
+    let mut words = None;
+    for (k, kat, v, vat) in members {
+        if k == "words" {
+            match v {
+                Value::Arr(items) => set(&mut words, items, "words", kat)?,
+                other => {
+                    return Err(err(
+                        vat,
+                        format!("\"words\" must be an array, found {}", kind_name(&other)),
+                    ));
+                }
+            }
+        }
+    }
+    let mut items = Vec::new();
+    for (n, (w, wat)) in words.unwrap_or_default().into_iter().enumerate() {
+        let index = n + 1;
+        let Value::Obj(fields) = w else {
+            return Err(err(
+                wat,
+                format!("word {index} must be an object, found {}", kind_name(&w)),
+            ));
+        };
+        let (mut case, mut word, mut aligned) = (None, None, None);
+        let (mut start, mut end, mut duration, mut phones) = (None, None, None, None);
+        for (k, kat, v, vat) in fields {
+            match k.as_str() {
+                "case" => set(&mut case, text_of(&k, v, vat)?, &k, kat)?,
+                "word" => set(&mut word, text_of(&k, v, vat)?, &k, kat)?,
+                "alignedWord" => set(&mut aligned, text_of(&k, v, vat)?, &k, kat)?,
+                "start" => set(&mut start, seconds(&k, v, vat)?, &k, kat)?,
+                "end" => set(&mut end, seconds(&k, v, vat)?, &k, kat)?,
+                "duration" => set(&mut duration, seconds(&k, v, vat)?, &k, kat)?,
+                "phones" => {
+                    let list = match v {
+                        Value::Arr(list) => list,
+                        Value::Null => Vec::new(),
+                        other => {
+                            return Err(err(
+                                vat,
+                                format!("\"phones\" must be an array, found {}", kind_name(&other)),
+                            ));
+                        }
+                    };
+                    set(&mut phones, list, &k, kat)?;
+                }
+                _ => {}
+            }
+        }
+        let read_it = match case.as_deref() {
+            Some("success") | Some("not-found-in-transcript") => true,
+            Some(_) => false,
+            None => start.is_some(),
+        };
+        if !read_it {
+            continue;
+        }
+        let name = word.or(aligned).unwrap_or_default();
+        let missing = |what: &str| {
+            err(
+                wat,
+                format!(
+                    "word {index} (\"{}\") is aligned but has no \"{what}\"",
+                    abridge(&name)
+                ),
+            )
+        };
+        let (start, _) = start.ok_or_else(|| missing("start"))?;
+        let (end, end_at) = match (end, duration) {
+            (Some(e), _) => e,
+            (None, Some((d, dat))) => (start + d, dat),
+            (None, None) => return Err(missing("end")),
+        };
+        if end < start {
+            return Err(Fail::at(
+                end_at,
+                ErrorKind::EndBeforeStart {
+                    what: "word",
+                    index,
+                    start,
+                    end,
+                },
+            ));
+        }
+        let phones = phones.unwrap_or_default();
+        if phones.is_empty() {
+            return Err(Fail::at(
+                wat,
+                ErrorKind::WordWithoutPhones {
+                    index,
+                    word: abridge(&name),
+                    start,
+                    end,
+                },
+            ));
+        }
+        let (mut t, mut sum) = (start, 0.0f64);
+        for (pn, (pv, pat)) in phones.into_iter().enumerate() {
+            let Value::Obj(pf) = pv else {
+                return Err(err(
+                    pat,
+                    format!(
+                        "phone {} of word {index} must be an object, found {}",
+                        pn + 1,
+                        kind_name(&pv)
+                    ),
+                ));
+            };
+            let (mut label, mut dur) = (None, None);
+            for (k, kat, v, vat) in pf {
+                match k.as_str() {
+                    "phone" => set(&mut label, text_of(&k, v, vat)?, &k, kat)?,
+                    "duration" => set(&mut dur, seconds(&k, v, vat)?, &k, kat)?,
+                    _ => {}
+                }
+            }
+            let missing = |what: &str| {
+                err(
+                    pat,
+                    format!("phone {} of word {index} has no \"{what}\"", pn + 1),
+                )
+            };
+            let label = label.ok_or_else(|| missing("phone"))?;
+            let (d, dat) = dur.ok_or_else(|| missing("duration"))?;
+            sum += d;
+            let mut e = round_ns(start + sum);
+            if e > end + GENTLE_OVERRUN + OVERLAP_EPS {
+                return Err(Fail::at(
+                    wat,
+                    ErrorKind::PhonesOverrunWord {
+                        index,
+                        word: abridge(&name),
+                        start,
+                        end,
+                        phones_end: e,
+                    },
+                ));
+            }
+            if e > end {
+                e = end;
+            }
+            items.push(Located {
+                seg: Segment {
+                    start: t,
+                    end: e,
+                    label: String::from(gentle_phone(&label)),
+                },
+                start_at: pat,
+                end_at: dat,
+            });
+            t = e;
+        }
+    }
+    validate(items, "phone")
+}
+
+/// One tier of a Montreal Forced Aligner (or praatio) JSON file.
+struct MfaTier {
+    name: String,
+    /// The `type`/`class` as written (`interval` when absent), for messages.
+    kind: String,
+    interval: bool,
+    entries: Vec<(Value, usize)>,
+}
+
+/// A tier from its name and its object (`type`/`class`, `entries`; `name` in praatio's
+/// `textgrid_json`, where `name` is `None`).
+fn mfa_tier(name: Option<String>, v: Value, vat: usize) -> Result<MfaTier, Fail> {
+    let Value::Obj(fields) = v else {
+        return Err(err(
+            vat,
+            format!("a tier must be an object, found {}", kind_name(&v)),
+        ));
+    };
+    let (mut kind, mut entries, mut own_name) = (None, None, None);
+    for (k, kat, v, vat) in fields {
+        match k.as_str() {
+            "type" | "class" => set(&mut kind, text_of(&k, v, vat)?, "type", kat)?,
+            "name" if name.is_none() => set(&mut own_name, text_of(&k, v, vat)?, &k, kat)?,
+            "entries" => match v {
+                Value::Arr(list) => set(&mut entries, list, &k, kat)?,
+                other => {
+                    return Err(err(
+                        vat,
+                        format!("\"entries\" must be an array, found {}", kind_name(&other)),
+                    ));
+                }
+            },
+            _ => {}
+        }
+    }
+    let name = match name.or(own_name) {
+        Some(n) => n,
+        None => return Err(err(vat, "tier has no \"name\"")),
+    };
+    let Some(entries) = entries else {
+        return Err(err(
+            vat,
+            format!("tier \"{}\" has no \"entries\" array", abridge(&name)),
+        ));
+    };
+    let kind = kind.unwrap_or_else(|| String::from("interval"));
+    let interval =
+        kind.eq_ignore_ascii_case("interval") || kind.eq_ignore_ascii_case("IntervalTier");
+    Ok(MfaTier {
+        name,
+        kind,
+        interval,
+        entries,
+    })
+}
+
+/// Whether `name` ends with `phones`, ignoring ASCII case.
+fn ends_with_phones(name: &str) -> bool {
+    let n = name.trim();
+    n.len() >= 6
+        && n.get(n.len() - 6..)
+            .is_some_and(|s| s.eq_ignore_ascii_case("phones"))
+}
+
+/// The tier to read (see the module docs).
+fn choose_tier(tiers: &[MfaTier], wanted: Option<&str>) -> Result<usize, Fail> {
+    let available = || -> Vec<String> {
+        tiers
+            .iter()
+            .map(|t| format!("\"{}\" ({})", t.name, t.kind))
+            .collect()
+    };
+    if let Some(w) = wanted {
+        let found = tiers.iter().position(|t| t.name == w).or_else(|| {
+            tiers
+                .iter()
+                .position(|t| t.name.trim().eq_ignore_ascii_case(w.trim()))
+        });
+        return match found {
+            Some(i) if tiers.get(i).is_some_and(|t| t.interval) => Ok(i),
+            Some(_) => Err(Fail::nowhere(ErrorKind::NotAnIntervalTier {
+                name: String::from(w),
+            })),
+            None => Err(Fail::nowhere(ErrorKind::TierNotFound {
+                wanted: String::from(w),
+                available: available(),
+            })),
+        };
+    }
+    if let Some(i) = tiers
+        .iter()
+        .position(|t| t.interval && t.name.trim().eq_ignore_ascii_case("phones"))
+    {
+        return Ok(i);
+    }
+    let mut phones = tiers
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| t.interval && ends_with_phones(&t.name));
+    match (phones.next(), phones.next()) {
+        (Some((i, _)), None) => Ok(i),
+        _ => Err(Fail::nowhere(ErrorKind::AmbiguousTier {
+            available: available(),
+        })),
+    }
+}
+
+/// The Montreal Forced Aligner's JSON (see the module docs).
+fn mfa(members: Vec<Member>, root_at: usize, wanted: Option<&str>) -> Result<Transcript, Fail> {
+    let mut tiers_v = None;
+    for (k, kat, v, vat) in members {
+        if k == "tiers" {
+            set(&mut tiers_v, (v, vat), "tiers", kat)?;
+        }
+    }
+    let (tv, tat) = tiers_v.ok_or_else(|| err(root_at, "no \"tiers\""))?;
+    let mut tiers = Vec::new();
+    match tv {
+        Value::Obj(list) => {
+            for (name, _, v, vat) in list {
+                tiers.push(mfa_tier(Some(name), v, vat)?);
+            }
+        }
+        Value::Arr(list) => {
+            for (v, vat) in list {
+                tiers.push(mfa_tier(None, v, vat)?);
+            }
+        }
+        other => {
+            return Err(err(
+                tat,
+                format!(
+                    "\"tiers\" must be an object (or an array), found {}",
+                    kind_name(&other)
+                ),
+            ));
+        }
+    }
+    let i = choose_tier(&tiers, wanted)?;
+    let Some(tier) = tiers.into_iter().nth(i) else {
+        return Err(Fail::nowhere(ErrorKind::NoIntervalTier));
+    };
+    let mut items = Vec::with_capacity(tier.entries.len());
+    for (n, (v, at)) in tier.entries.into_iter().enumerate() {
+        let bad = || {
+            err(
+                at,
+                format!(
+                    "entry {} of tier \"{}\" must be [start, end, \"label\"]",
+                    n + 1,
+                    abridge(&tier.name)
+                ),
+            )
+        };
+        let Value::Arr(parts) = v else {
+            return Err(bad());
+        };
+        let mut parts = parts.into_iter();
+        let (Some((s, sat)), Some((e, eat)), Some((l, lat)), None) =
+            (parts.next(), parts.next(), parts.next(), parts.next())
+        else {
+            return Err(bad());
+        };
+        let (start, start_at) = seconds("start", s, sat)?;
+        let (end, end_at) = seconds("end", e, eat)?;
+        let label = match l {
+            Value::Str(l) => String::from(l.trim()),
+            other => {
+                return Err(err(
+                    lat,
+                    format!("the label must be a string, found {}", kind_name(&other)),
+                ));
+            }
+        };
+        items.push(Located {
+            seg: Segment { start, end, label },
+            start_at,
+            end_at,
+        });
+    }
+    validate(items, "interval")
 }

@@ -1,5 +1,6 @@
 //! Timed phonetic transcriptions: readers of Praat TextGrid (long and short text formats), HTK/HTS
-//! label files, MBROLA .pho, TSV/CSV with a header, and the player's JSON, all into one
+//! label files, MBROLA .pho, TSV/CSV with a header, and JSON (the player's own, and what the
+//! Gentle and Montreal Forced Aligner tools write; see [`Format::Json`]), all into one
 //! [`Transcript`] of [`Segment`]s (start and end in seconds, label).
 //!
 //! Every reader works on `&[u8]` without `std`. Text may be UTF-8 (with or without BOM) or
@@ -109,7 +110,12 @@ pub enum Format {
     /// TSV or CSV (tab, comma or semicolon, detected from the header) with a header naming the
     /// start, end (or duration) and label columns. Extensions `.tsv`, `.csv`.
     Delimited,
-    /// The player's JSON (see [`Transcript::to_json`]). Extension `.json`.
+    /// JSON, in one of three schemas told apart by their keys: the player's (see
+    /// [`Transcript::to_json`]; `segments`), Gentle's aligner output (`words` with their
+    /// `phones` and durations: one segment per phone, the word-position suffix `_B` `_I` `_E`
+    /// `_S` removed from the labels) and the Montreal Forced Aligner's `--output_format json`
+    /// (`tiers`: the phones tier is read, see [`ReadOptions::tier`]). Other JSON is an
+    /// [`ErrorKind::UnknownJsonSchema`] error. Extension `.json`.
     Json,
 }
 
@@ -159,8 +165,12 @@ pub struct ReadOptions {
     /// TextGrid: the tier to read (exact name, else case-insensitive). `None` takes the interval
     /// tier named `phones`, `phone`, `phons`, `phonemes`, `phoneme`, `segments` or `segment`
     /// (case-insensitive, in that order of preference), else the only interval tier; point tiers
-    /// are never chosen. Delimited files: the name of the label column (default: the first of
-    /// label, phone, phoneme, ...; see [`Format::Delimited`]).
+    /// are never chosen. Montreal Forced Aligner JSON: the tier to read likewise (exact name,
+    /// else case-insensitive); `None` takes the tier named `phones` (case-insensitive), else the
+    /// only interval tier whose name ends with `phones` (one speaker's `<speaker> - phones`);
+    /// with several speakers it must be given. Delimited files: the name of the label column
+    /// (default: the first of label, phone, phoneme, ...; see [`Format::Delimited`]). Ignored by
+    /// the other formats (the player's and Gentle's JSON have one list of segments).
     pub tier: Option<String>,
     /// The file name, used in error messages and for detecting the format by extension.
     pub name: String,
@@ -205,7 +215,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Transcript, TranscriptEr
         Format::HtkLab => htk::read(&text),
         Format::Pho => pho::read(&text),
         Format::Delimited => delimited::read(&text, opts.tier.as_deref(), opts.time_unit),
-        Format::Json => json::read(&text),
+        Format::Json => json::read(&text, opts.tier.as_deref()),
     };
     result.map_err(|f| wrap(Some(&text), f))
 }
