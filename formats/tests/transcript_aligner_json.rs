@@ -229,7 +229,7 @@ fn gentle_errors_name_the_word_and_its_line() {
 ]}"#;
     let e = read("over.json", overrun).expect_err("overrun");
     assert!(
-        matches!(&e.kind, ErrorKind::PhonesOverrunWord { index: 2, word, .. } if word == "go"),
+        matches!(&e.kind, ErrorKind::PhonesOverrunWord { word, .. } if word.index == 2 && word.word == "go"),
         "{e}"
     );
     assert_eq!(e.pos.map(|p| (p.line, p.column)), Some((4, 1)), "{e}");
@@ -245,8 +245,8 @@ fn gentle_errors_name_the_word_and_its_line() {
         );
         let e = read("nophones.json", &text).expect_err("no phones");
         assert!(
-            matches!(&e.kind, ErrorKind::WordWithoutPhones { index: 2, word, start, end }
-                if word == "b" && *start == 1.5 && *end == 1.75),
+            matches!(&e.kind, ErrorKind::WordWithoutPhones { word }
+                if word.index == 2 && word.word == "b" && word.start == 1.5 && word.end == 1.75),
             "{e}"
         );
         assert_eq!(e.pos.map(|p| (p.line, p.column)), Some((3, 3)), "{e}");

@@ -1,5 +1,6 @@
 //! Errors of the transcription readers.
 
+use alloc::boxed::Box;
 use alloc::string::String;
 use alloc::vec::Vec;
 use core::fmt;
@@ -264,33 +265,42 @@ pub enum ErrorKind {
     },
     /// A Gentle word whose phone durations, added from its start, end more than 1 ms after the
     /// word's end.
-    #[error(
-        "word {index} (\"{word}\", {start:.3}-{end:.3} s): its phones last until {phones_end:.3} s, past the word's end"
-    )]
+    #[error("{word}: its phones last until {phones_end:.3} s, past the word's end")]
     PhonesOverrunWord {
-        /// 1-based index of the word in the file's `words`.
-        index: usize,
-        /// The word (abridged).
-        word: String,
-        /// Word start, seconds.
-        start: f64,
-        /// Word end, seconds.
-        end: f64,
+        /// The word.
+        word: Box<AlignedWord>,
         /// Where its phones end, seconds.
         phones_end: f64,
     },
     /// A Gentle word aligned in time but without phones, so nothing to show for it.
-    #[error("word {index} (\"{word}\", {start:.3}-{end:.3} s) is aligned but has no phones")]
+    #[error("{word} is aligned but has no phones")]
     WordWithoutPhones {
-        /// 1-based index of the word in the file's `words`.
-        index: usize,
-        /// The word (abridged).
-        word: String,
-        /// Word start, seconds.
-        start: f64,
-        /// Word end, seconds.
-        end: f64,
+        /// The word.
+        word: Box<AlignedWord>,
     },
+}
+
+/// A word of a Gentle alignment, as errors name it (boxed there, to keep errors small).
+#[derive(Debug, Clone, PartialEq)]
+pub struct AlignedWord {
+    /// 1-based index of the word in the file's `words`.
+    pub index: usize,
+    /// The word (abridged).
+    pub word: String,
+    /// Word start, seconds.
+    pub start: f64,
+    /// Word end, seconds.
+    pub end: f64,
+}
+
+impl fmt::Display for AlignedWord {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "word {} (\"{}\", {:.3}-{:.3} s)",
+            self.index, self.word, self.start, self.end
+        )
+    }
 }
 
 fn list(items: &[String]) -> String {

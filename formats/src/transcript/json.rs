@@ -48,8 +48,9 @@
 //!
 //! Any other JSON is an [`ErrorKind::UnknownJsonSchema`] error naming the three schemas.
 
-use super::error::{ErrorKind, Fail, abridge};
+use super::error::{AlignedWord, ErrorKind, Fail, abridge};
 use super::{Located, OVERLAP_EPS, Segment, Transcript, validate};
+use alloc::boxed::Box;
 use alloc::format;
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -476,6 +477,16 @@ fn set<T>(slot: &mut Option<T>, value: T, key: &str, kat: usize) -> Result<(), F
     Ok(())
 }
 
+/// A Gentle word as errors name it.
+fn aligned_word(index: usize, name: &str, start: f64, end: f64) -> Box<AlignedWord> {
+    Box::new(AlignedWord {
+        index,
+        word: abridge(name),
+        start,
+        end,
+    })
+}
+
 /// A time or duration in seconds: a number (`null` is reported as a time that is not finite).
 fn seconds(key: &str, v: Value, vat: usize) -> Result<(f64, usize), Fail> {
     match v {
@@ -726,10 +737,7 @@ fn gentle(members: Vec<Member>) -> Result<Transcript, Fail> {
             return Err(Fail::at(
                 wat,
                 ErrorKind::WordWithoutPhones {
-                    index,
-                    word: abridge(&name),
-                    start,
-                    end,
+                    word: aligned_word(index, &name, start, end),
                 },
             ));
         }
@@ -767,10 +775,7 @@ fn gentle(members: Vec<Member>) -> Result<Transcript, Fail> {
                 return Err(Fail::at(
                     wat,
                     ErrorKind::PhonesOverrunWord {
-                        index,
-                        word: abridge(&name),
-                        start,
-                        end,
+                        word: aligned_word(index, &name, start, end),
                         phones_end: e,
                     },
                 ));

@@ -27,7 +27,7 @@ mod pho;
 mod text;
 mod textgrid;
 
-pub use error::{ErrorKind, Pos, TranscriptError};
+pub use error::{AlignedWord, ErrorKind, Pos, TranscriptError};
 
 use alloc::string::String;
 use alloc::vec::Vec;
