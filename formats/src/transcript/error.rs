@@ -83,8 +83,9 @@ pub enum ErrorKind {
     /// The file is empty (or holds only white space and comments).
     #[error("empty file")]
     Empty,
-    /// Praat binary TextGrids are not read; save as text from Praat.
-    #[error("binary TextGrid (ooBinaryFile) is not supported; save it as a text file in Praat")]
+    /// A binary Praat file (`ooBinaryFile`) given with a format other than
+    /// [`super::Format::TextGrid`]: binary files are read only as TextGrids.
+    #[error("this is a binary Praat file (ooBinaryFile); read it as a TextGrid")]
     BinaryTextGrid,
     /// The header of a TextGrid is wrong.
     #[error("not a TextGrid text file: {detail}")]
@@ -210,9 +211,54 @@ pub enum ErrorKind {
         /// The line's content (abridged).
         found: String,
     },
-    /// An HTK master label file (several utterances) instead of one label file.
-    #[error("HTK master label files (#!MLF!#) are not supported; give one .lab file")]
+    /// An HTK master label file header (`#!MLF!#`) that is not at the start of the file, or
+    /// inside an MLF entry (before the entry's closing `.` line).
+    #[error(
+        "`#!MLF!#` must be the first line of an HTK master label file (or come between its entries)"
+    )]
     MasterLabelFile,
+    /// An HTK master label file whose entry refers to a directory (`"*/sa1.lab" -> dir` or
+    /// `=> dir`): the labels are in another file, which cannot be read from the MLF's bytes.
+    #[error(
+        "MLF entry \"{pattern}\" refers to the directory `{dir}` (-> or =>); read the label file from there instead"
+    )]
+    MlfDirectoryEntry {
+        /// The entry's pattern (abridged).
+        pattern: String,
+        /// The directory it names (abridged).
+        dir: String,
+    },
+    /// An HTK master label file entry without its closing `.` line.
+    #[error("MLF entry \"{pattern}\" has no closing `.` line before the end of the file")]
+    MlfUnterminated {
+        /// The entry's pattern (abridged).
+        pattern: String,
+    },
+    /// An HTK master label file entry without label lines.
+    #[error("MLF entry \"{pattern}\" has no label lines")]
+    MlfEmptyEntry {
+        /// The entry's pattern (abridged).
+        pattern: String,
+    },
+    /// An HTK master label file with several entries and no
+    /// [`super::ReadOptions::item`] to choose one.
+    #[error("the MLF has several entries; choose one (item) of: {}", list_cut(.stems, *.more))]
+    MlfItemNeeded {
+        /// The file stems of the first 10 entries, in file order.
+        stems: Vec<String>,
+        /// How many more entries there are (u32 to keep errors small; saturates).
+        more: u32,
+    },
+    /// The [`super::ReadOptions::item`] matches no entry of the HTK master label file.
+    #[error("no MLF entry matches item \"{wanted}\"; entries: {}", list_cut(.stems, *.more))]
+    MlfItemNotFound {
+        /// The requested item (abridged; a boxed `str` to keep errors small).
+        wanted: Box<str>,
+        /// The file stems of the first 10 entries, in file order.
+        stems: Vec<String>,
+        /// How many more entries there are (u32 to keep errors small; saturates).
+        more: u32,
+    },
     /// A line with an odd number of pitch values in a .pho file.
     #[error("pitch points must come in pairs (position %, pitch Hz)")]
     OddPitchPairs,
@@ -313,6 +359,15 @@ fn list(items: &[String]) -> String {
             s.push_str(", ");
         }
         s.push_str(it);
+    }
+    s
+}
+
+/// A list of MLF entry stems, then `, ... (N more)` when the list was cut.
+fn list_cut(items: &[String], more: u32) -> String {
+    let mut s = list(items);
+    if more > 0 {
+        s.push_str(&alloc::format!(", ... ({more} more)"));
     }
     s
 }

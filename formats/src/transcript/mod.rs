@@ -1,12 +1,15 @@
-//! Timed phonetic transcriptions: readers of Praat TextGrid (long and short text formats), HTK/HTS
-//! label files, MBROLA .pho, TSV/CSV with a header, and JSON (the player's own, and what the
-//! Gentle and Montreal Forced Aligner tools write; see [`Format::Json`]), all into one
-//! [`Transcript`] of [`Segment`]s (start and end in seconds, label).
+//! Timed phonetic transcriptions: readers of Praat TextGrid (long and short text formats, and
+//! Praat's binary format), HTK/HTS label files and HTK master label files (MLF, what HVite's
+//! forced alignment writes), MBROLA .pho, TSV/CSV with a header, and JSON (the player's own,
+//! and what the Gentle and Montreal Forced Aligner tools write; see [`Format::Json`]), all into
+//! one [`Transcript`] of [`Segment`]s (start and end in seconds, label).
 //!
 //! Every reader works on `&[u8]` without `std`. Text may be UTF-8 (with or without BOM) or
 //! UTF-16 LE/BE (with BOM; without BOM when the file starts with an ASCII character), with LF or
 //! CRLF line ends. Bad input gives a [`TranscriptError`] naming the file (from
-//! [`ReadOptions::name`]), line and column; no input makes a reader panic.
+//! [`ReadOptions::name`]), line and column; no input makes a reader panic. A binary TextGrid has
+//! no lines: its errors are at line 1, column = byte offset + 1 (the 1-based byte position of
+//! the value that is wrong or cut off).
 //!
 //! Conventions shared by all readers:
 //! * labels are kept as the file has them (only surrounding white space trimmed); an empty label,
@@ -26,6 +29,7 @@ mod json;
 mod pho;
 mod text;
 mod textgrid;
+mod textgrid_binary;
 
 pub use error::{AlignedWord, ErrorKind, Pos, TranscriptError};
 
@@ -97,12 +101,20 @@ impl Transcript {
 /// The file formats [`read`] understands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Format {
-    /// Praat TextGrid, long ("ooTextFile") or short text format. Extension `.TextGrid`.
+    /// Praat TextGrid: long ("ooTextFile") or short text format, or Praat's binary format
+    /// ("ooBinaryFile", what "Save as binary file" writes; told apart by its first bytes).
+    /// Extension `.TextGrid`.
     TextGrid,
     /// HTK/HTS label file: `start end label` per line, times in 100 ns units (a file whose times
     /// have a decimal point or exponent is read in seconds instead); full-context labels give
     /// their current phone; state-level lines (`...[2]` .. `...[6]`) are merged per phone.
     /// Extension `.lab`.
+    ///
+    /// Also HTK master label files (first line `#!MLF!#`, extension `.mlf`): a list of entries,
+    /// each a quoted pattern line (`"*/sa1.lab"`) followed by label lines read as one `.lab`
+    /// file and ended by a line holding `.`; [`ReadOptions::item`] chooses the entry. Entries
+    /// that refer to a directory (`"*/sa1.lab" -> dir`, `=> dir`) cannot be read from the bytes
+    /// of the MLF and are an error when chosen.
     HtkLab,
     /// MBROLA .pho: `phone duration_ms [position% pitch_Hz]*`, `;` comments; times accumulate.
     /// Extension `.pho`.
@@ -120,13 +132,13 @@ pub enum Format {
 }
 
 impl Format {
-    /// The format named by a command-line word: `textgrid`, `lab`/`htk`/`hts`, `pho`/`mbrola`,
-    /// `tsv`/`csv`/`delimited`, `json` (case-insensitive).
+    /// The format named by a command-line word: `textgrid`, `lab`/`htk`/`hts`/`mlf`,
+    /// `pho`/`mbrola`, `tsv`/`csv`/`delimited`, `json` (case-insensitive).
     pub fn from_name(name: &str) -> Option<Format> {
         let n = name.trim().to_ascii_lowercase();
         Some(match n.as_str() {
             "textgrid" | "praat" => Format::TextGrid,
-            "lab" | "htk" | "hts" => Format::HtkLab,
+            "lab" | "htk" | "hts" | "mlf" => Format::HtkLab,
             "pho" | "mbrola" => Format::Pho,
             "tsv" | "csv" | "delimited" => Format::Delimited,
             "json" => Format::Json,
@@ -134,12 +146,13 @@ impl Format {
         })
     }
 
-    /// The format a file-name extension stands for (case-insensitive), if any.
+    /// The format a file-name extension stands for (case-insensitive), if any: `.TextGrid`,
+    /// `.lab`/`.htk`/`.mlf`, `.pho`, `.tsv`/`.csv`, `.json`.
     pub fn from_extension(file_name: &str) -> Option<Format> {
         let ext = file_name.rsplit_once('.')?.1.to_ascii_lowercase();
         Some(match ext.as_str() {
             "textgrid" => Format::TextGrid,
-            "lab" | "htk" => Format::HtkLab,
+            "lab" | "htk" | "mlf" => Format::HtkLab,
             "pho" => Format::Pho,
             "tsv" | "csv" => Format::Delimited,
             "json" => Format::Json,
@@ -177,6 +190,14 @@ pub struct ReadOptions {
     /// Delimited files: the unit of the time columns. `None` reads milliseconds when the column
     /// name says so (`start_ms`, `end (ms)`, ...) and seconds otherwise.
     pub time_unit: Option<TimeUnit>,
+    /// MLF: which entry to read, matched against the entry patterns' file stem, e.g. `sa1` for
+    /// `"*/sa1.lab"`; default: the only entry. The stem is the pattern's last path component
+    /// (after `/` or `\`) without its extension; a stem with HTK wildcards (`*` any run of
+    /// characters, `?` one character) matches accordingly. When `item` matches no stem as given,
+    /// its own stem is tried (so `data/sa1.wav` finds `"*/sa1.lab"`). The first matching entry
+    /// in file order is read. An MLF with several entries and no `item`, or an `item` that
+    /// matches none, is an error listing the entries' stems. Ignored by the other formats.
+    pub item: Option<String>,
 }
 
 impl ReadOptions {
@@ -201,8 +222,26 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Transcript, TranscriptEr
         },
         kind: f.kind,
     };
-    if bytes.starts_with(b"ooBinaryFile") {
-        return Err(wrap(None, Fail::nowhere(ErrorKind::BinaryTextGrid)));
+    if bytes.starts_with(textgrid_binary::MAGIC) {
+        // No text, so no lines: positions are line 1, column = byte offset + 1.
+        let wrap_bin = |f: Fail| TranscriptError {
+            name: opts.name.clone(),
+            pos: match f.at {
+                Some(Loc::Pos(p)) => Some(p),
+                Some(Loc::Text(off)) => Some(Pos {
+                    line: 1,
+                    column: u32::try_from(off.saturating_add(1)).unwrap_or(u32::MAX),
+                }),
+                None => None,
+            },
+            kind: f.kind,
+        };
+        return match opts.format {
+            None | Some(Format::TextGrid) => {
+                textgrid_binary::read(bytes, opts.tier.as_deref()).map_err(wrap_bin)
+            }
+            Some(_) => Err(wrap_bin(Fail::nowhere(ErrorKind::BinaryTextGrid))),
+        };
     }
     let text = text::decode(bytes).map_err(|f| wrap(None, f))?;
     let format = match opts.format {
@@ -212,7 +251,7 @@ pub fn read(bytes: &[u8], opts: &ReadOptions) -> Result<Transcript, TranscriptEr
     };
     let result = match format {
         Format::TextGrid => textgrid::read(&text, opts.tier.as_deref()),
-        Format::HtkLab => htk::read(&text),
+        Format::HtkLab => htk::read(&text, opts.item.as_deref()),
         Format::Pho => pho::read(&text),
         Format::Delimited => delimited::read(&text, opts.tier.as_deref(), opts.time_unit),
         Format::Json => json::read(&text, opts.tier.as_deref()),
@@ -252,11 +291,12 @@ pub enum ReadFileError {
 }
 
 /// Detects the format from the content and the file name: first unmistakable content (a
-/// TextGrid header, a JSON object or array), then the extension, then the shape of the first
+/// TextGrid header, text or binary; an HTK `#!MLF!#` header; a JSON object or array), then the
+/// extension, then the shape of the first
 /// data line (a header of names with tabs/commas: delimited; two integers and a label: HTK;
 /// a label and a number: .pho). `None` when nothing fits.
 pub fn detect_format(bytes: &[u8], name: &str) -> Option<Format> {
-    if bytes.starts_with(b"ooBinaryFile") {
+    if bytes.starts_with(textgrid_binary::MAGIC) {
         return Some(Format::TextGrid);
     }
     let text = text::decode(bytes).ok()?;
@@ -268,6 +308,9 @@ fn detect_format_text(text: &str, name: &str) -> Option<Format> {
     let trimmed = head.trim_start();
     if trimmed.starts_with("File type") || head.contains("ooTextFile") {
         return Some(Format::TextGrid);
+    }
+    if trimmed.starts_with("#!MLF!#") {
+        return Some(Format::HtkLab);
     }
     if trimmed.starts_with('{') || trimmed.starts_with('[') {
         return Some(Format::Json);

@@ -179,10 +179,15 @@ impl<'a> Parser<'a> {
     }
 }
 
-struct Tier {
-    name: String,
-    interval: bool,
-    items: Vec<Located>,
+/// A tier as read, before one is chosen; shared with the binary reader
+/// ([`super::textgrid_binary`]), whose `Located` offsets are byte offsets in the file.
+pub(super) struct Tier {
+    /// The tier name as the file has it.
+    pub name: String,
+    /// `IntervalTier` (true) or `TextTier` (false; `items` is then empty).
+    pub interval: bool,
+    /// The intervals, with where their times are.
+    pub items: Vec<Located>,
 }
 
 /// Reads the interval tier chosen by `tier` (see [`super::ReadOptions::tier`]).
@@ -226,7 +231,13 @@ pub(crate) fn read(s: &str, tier: Option<&str>) -> Result<Transcript, Fail> {
             return Err(Parser::wrong("end of file after the last tier", t, at));
         }
     }
-    let chosen = choose(&tiers, tier)?;
+    pick(tiers, tier)
+}
+
+/// Chooses the tier (see [`super::ReadOptions::tier`]) and validates its intervals: the last
+/// step of both TextGrid readers, text and binary.
+pub(super) fn pick(tiers: Vec<Tier>, wanted: Option<&str>) -> Result<Transcript, Fail> {
+    let chosen = choose(&tiers, wanted)?;
     let Some(t) = tiers.into_iter().nth(chosen) else {
         return Err(Fail::nowhere(ErrorKind::NoIntervalTier));
     };
