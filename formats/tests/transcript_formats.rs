@@ -156,9 +156,13 @@ fn textgrid_errors_name_file_line_and_column() {
     // Not a TextGrid at all.
     let e = read("g.TextGrid", "hello").expect_err("junk");
     assert_eq!(e.line(), Some(1));
+    // A binary TextGrid cut off after its class name.
     let e = transcript::read(b"ooBinaryFile\x08TextGrid", &ReadOptions::new("b.TextGrid"))
         .expect_err("binary");
-    assert!(matches!(e.kind, ErrorKind::BinaryTextGrid));
+    assert!(
+        matches!(e.kind, ErrorKind::UnexpectedEof { .. }) && e.line() == Some(1),
+        "{e}"
+    );
     // Unsorted (the second interval starts before the first one).
     let e = read(
         "g.TextGrid",
@@ -248,8 +252,9 @@ fn htk_labels_in_100ns_full_context_states_and_seconds() {
         matches!(e.kind, ErrorKind::Overlap { index: 2, .. }) && e.line() == Some(2),
         "{e}"
     );
+    // A master label file whose only entry has no closing `.`.
     let e = read("a.lab", "#!MLF!#\n\"*/a.lab\"\n").expect_err("mlf");
-    assert!(matches!(e.kind, ErrorKind::MasterLabelFile));
+    assert!(matches!(e.kind, ErrorKind::MlfUnterminated { .. }), "{e}");
 }
 
 #[test]
