@@ -22,11 +22,13 @@ pub fn read_pack(path: &Path) -> Result<HeadPack> {
     pack::read(&bytes).map_err(|e| Error::at(path.display(), e))
 }
 
-/// How to read a transcription (the `--tier`, `--alphabet`, `--strict` options).
+/// How to read a transcription (the `--tier`, `--item`, `--alphabet`, `--strict` options).
 #[derive(Clone, Debug, Default)]
 pub struct TranscriptOptions {
-    /// TextGrid tier (or delimited label column).
+    /// TextGrid tier (or delimited label column, or aligner JSON tier).
     pub tier: Option<String>,
+    /// HTK master label file: the entry to read (its file name or stem, e.g. `sa1`).
+    pub item: Option<String>,
     /// Alphabet name (`ipa`, `xsampa`, `espeak`, `arpabet`); detected when `None`.
     pub alphabet: Option<String>,
     /// Unknown labels are errors (otherwise pauses with a warning).
@@ -56,6 +58,7 @@ pub fn read_phones(path: &Path, opts: &TranscriptOptions, quiet: bool) -> Result
     let name = path.display().to_string();
     let ro = ReadOptions {
         tier: opts.tier.clone(),
+        item: opts.item.clone(),
         ..ReadOptions::new(name.clone())
     };
     let t = transcript::read(&bytes, &ro).map_err(|e| Error::at(&name, e))?;

@@ -33,6 +33,10 @@ struct PhoneOpts {
     /// TextGrid tier to read (default: a tier named phones/phone/..., or the only interval tier).
     #[arg(long)]
     tier: Option<String>,
+    /// HTK master label file (.mlf): the entry to read, by file name or stem (default: the only
+    /// entry).
+    #[arg(long)]
+    item: Option<String>,
     /// Alphabet of the labels: ipa, xsampa, espeak, arpabet (default: detected).
     #[arg(long)]
     alphabet: Option<String>,
@@ -50,6 +54,7 @@ impl PhoneOpts {
             path,
             read: TranscriptOptions {
                 tier: self.tier.clone(),
+                item: self.item.clone(),
                 alphabet: self.alphabet.clone(),
                 strict: self.strict,
             },

@@ -538,3 +538,37 @@ fn absurd_lengths_are_refused_not_allocated() {
         stderr(&o)
     );
 }
+
+#[test]
+fn item_chooses_the_entry_of_an_htk_master_label_file() {
+    let d = scratch("mlf");
+    let mlf = d.join("aligned.mlf");
+    std::fs::write(
+        &mlf,
+        "#!MLF!#\n\"*/one.lab\"\n0 1500000 sil\n1500000 2500000 b\n2500000 4500000 o\n\
+         4500000 9000000 sil\n.\n\"*/two.lab\"\n0 2000000 sil\n2000000 3000000 m\n\
+         3000000 5000000 a\n.\n",
+    )
+    .unwrap();
+    // Two entries and no choice: a one-line error naming both.
+    let o = run(&d, &["visemes", s(&mlf)]);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(
+        err.contains("one") && err.contains("two") && err.lines().count() == 1,
+        "{err}"
+    );
+    // --item by stem, and by a file name that has the stem.
+    for item in ["two", "audio/two.wav"] {
+        let o = run(&d, &["visemes", s(&mlf), "--item", item, "--lang", "pt-BR"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let phones: Vec<String> = stdout(&o)
+            .lines()
+            .skip(1)
+            .map(|l| l.split('\t').nth(2).unwrap_or("").to_string())
+            .collect();
+        assert_eq!(phones, ["_", "m", "a"], "--item {item}");
+    }
+    let o = run(&d, &["visemes", s(&mlf), "--item", "three"]);
+    assert!(!o.status.success(), "an unknown item must fail");
+}
