@@ -103,7 +103,7 @@ fn several_entries_without_item_and_unknown_item_list_the_stems() {
     let e = read(MLF, None).expect_err("several");
     assert_eq!(
         e.to_string(),
-        "align.mlf: the MLF has several entries; choose one (item) of: sa1, sa2, sx3"
+        "align.mlf: the MLF has several entries; name one (the item option) of: sa1, sa2, sx3"
     );
     let e = read(MLF, Some("nope")).expect_err("unknown");
     assert!(

@@ -189,9 +189,10 @@ pub enum ErrorKind {
         /// `name (class)` of every tier in the file.
         available: Vec<String>,
     },
-    /// No tier was requested and none is named phones/phone/segments, and there is not exactly
-    /// one interval tier.
-    #[error("cannot choose a tier (none is named phones/phone/segments); choose one of: {}", list(.available))]
+    /// No tier was requested, none has a phone-tier name (TextGrid: phones, phone, segments,
+    /// ...; aligner JSON: phones, or a single `... phones`), and there is not exactly one
+    /// interval tier.
+    #[error("cannot choose the phone tier on its own; name one (the tier option) of: {}", list(.available))]
     AmbiguousTier {
         /// `name (class)` of every tier in the file.
         available: Vec<String>,
@@ -242,7 +243,7 @@ pub enum ErrorKind {
     },
     /// An HTK master label file with several entries and no
     /// [`super::ReadOptions::item`] to choose one.
-    #[error("the MLF has several entries; choose one (item) of: {}", list_cut(.stems, *.more))]
+    #[error("the MLF has several entries; name one (the item option) of: {}", list_cut(.stems, *.more))]
     MlfItemNeeded {
         /// The file stems of the first 10 entries, in file order.
         stems: Vec<String>,

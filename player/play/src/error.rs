@@ -5,7 +5,7 @@ use std::fmt;
 use visema_formats::lang::LangError;
 use visema_formats::pack::PackError;
 use visema_formats::phone::MapError;
-use visema_formats::transcript::TranscriptError;
+use visema_formats::transcript::{ErrorKind, TranscriptError};
 use visema_player::{PlayerError, StreamError};
 
 use crate::export::gltf::ExportError;
@@ -100,7 +100,17 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         // Transcript errors already start with the file name.
         match (&self.path, &self.cause) {
-            (_, Cause::Transcript(e)) => write!(f, "{e}"),
+            (_, Cause::Transcript(e)) => {
+                write!(f, "{e}")?;
+                // The library says "the tier/item option": name the command's flag.
+                match e.kind {
+                    ErrorKind::AmbiguousTier { .. } => write!(f, " (--tier NAME)"),
+                    ErrorKind::MlfItemNeeded { .. } | ErrorKind::MlfItemNotFound { .. } => {
+                        write!(f, " (--item NAME)")
+                    }
+                    _ => Ok(()),
+                }
+            }
             (Some(p), c) => write!(f, "{p}: {}", one_line(&c.to_string())),
             (None, c) => write!(f, "{}", one_line(&c.to_string())),
         }

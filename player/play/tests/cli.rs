@@ -555,7 +555,10 @@ fn item_chooses_the_entry_of_an_htk_master_label_file() {
     assert!(!o.status.success());
     let err = stderr(&o);
     assert!(
-        err.contains("one") && err.contains("two") && err.lines().count() == 1,
+        err.contains("one")
+            && err.contains("two")
+            && err.contains("--item")
+            && err.lines().count() == 1,
         "{err}"
     );
     // --item by stem, and by a file name that has the stem.
