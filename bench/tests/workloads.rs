@@ -14,6 +14,16 @@ fn workload() -> Workload {
     Workload::build(10_000).expect("the 10k reference head bakes")
 }
 
+/// The counting allocator counts every thread: the tests of this file take turns, so that one
+/// test's allocations never land in the other's frame count.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 fn max_diff(a: &[[f32; 3]], b: &[[f32; 3]]) -> f32 {
     a.iter()
         .flatten()
@@ -24,6 +34,7 @@ fn max_diff(a: &[[f32; 3]], b: &[[f32; 3]]) -> f32 {
 
 #[test]
 fn baselines_compute_the_same_frames_as_the_player() {
+    let _turn = one_at_a_time();
     let w = workload();
     assert!(
         w.triangles > 9_000 && w.triangles < 11_000,
@@ -84,6 +95,7 @@ fn baselines_compute_the_same_frames_as_the_player() {
 
 #[test]
 fn memory_measure_counts_the_runtime() {
+    let _turn = one_at_a_time();
     let w = workload();
     let m = memory::measure(&w.pack_bytes).expect("measure");
     assert_eq!(

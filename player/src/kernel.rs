@@ -371,6 +371,9 @@ impl Kernel {
     /// finite values) into the groups, positions and normals mapped to the kernel frame of
     /// `axes`.
     pub fn new(verts: &[RigIn], axes: Axes) -> Kernel {
+        // Choose the loop's copy now: reading `VISEMA_MAX_ISA` allocates, which belongs to
+        // loading, never to a frame (frames allocate nothing, the first one included).
+        let _ = chosen();
         let mut k = Kernel {
             axes,
             fixed: Group::default(),
