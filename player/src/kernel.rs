@@ -31,8 +31,8 @@
 //!   short runs are packed into chunks written vertex by vertex. Every chunk is computed in
 //!   whole vectors ([`PAD`] lanes; the arrays carry zero padding), so no loop has a scalar tail.
 //! * **Wide vectors where the CPU has them.** With `std` on x86-64, AVX-512F or AVX2 (detected
-//!   once at run time; the environment variable `VISEMA_MAX_ISA=avx2` or `=baseline` caps it)
-//!   runs the same loop compiled for 16 or 8 lanes. Only additions, multiplications,
+//!   once, at the first load; the environment variable `VISEMA_MAX_ISA=avx2` or `=baseline`
+//!   caps it) runs the same loop compiled for 16 or 8 lanes. Only additions, multiplications,
 //!   divisions and square roots are used, each correctly rounded, and Rust never fuses a
 //!   multiply and an add on its own, so every path gives the same bits (a unit test compares
 //!   them on every path the machine has).
@@ -49,9 +49,8 @@
 //!
 //! Cost per frame: a few products for the frame constants, then per rig vertex about 60
 //! operations at most (lip + jaw + normal + renormalisation) over 32 to 48 bytes of
-//! contiguous, read-only rig data
-//! and one 24-byte write of its position and normal, mostly in contiguous runs; nothing
-//! allocated.
+//! contiguous, read-only rig data and one 24-byte write of its position and normal, mostly in
+//! contiguous runs; nothing allocated.
 //! Load cost: O(rig vertices), 16 to 48 bytes per vertex (fixed: 16, lip: 32, jaw: 32 to 48).
 //!
 //! Results match the straightforward per-vertex evaluation to f32 rounding (the sums are
@@ -413,17 +412,17 @@ impl Kernel {
         k
     }
 
-    /// Writes every rig vertex for the frame (see the module docs). `rest_positions` and
-    /// `rest_normals` are the mesh's rest buffers; vertices outside the buffers are skipped.
-    ///
-    /// On x86-64 with `std`, a CPU with AVX-512F or AVX2 runs the same loop compiled for 16 or
-    /// 8 lanes (detected once; `VISEMA_MAX_ISA` caps it): the same IEEE operations in the same
-    /// order, so the same bits (no fused multiply-add is formed).
     /// The kernel frame.
     pub fn axes(&self) -> Axes {
         self.axes
     }
 
+    /// Writes every rig vertex for the frame (see the module docs). `rest_positions` and
+    /// `rest_normals` are the mesh's rest buffers; vertices outside the buffers are skipped.
+    ///
+    /// On x86-64 with `std`, a CPU with AVX-512F or AVX2 runs the same loop compiled for 16 or
+    /// 8 lanes (chosen once, at the first load; `VISEMA_MAX_ISA` caps it): the same IEEE
+    /// operations in the same order, so the same bits (no fused multiply-add is formed).
     pub fn deform(
         &self,
         f: &FrameConsts,
