@@ -243,8 +243,8 @@ impl DeformRig {
         }
     }
 
-    /// Writes every rig vertex (see the module docs) with the [`kernel`](crate::kernel)
-    /// loop. Buffers are checked by the caller; `rest_positions`/`rest_normals` are the
+    /// Writes every rig vertex (see the module docs) with the per-frame loop of
+    /// `player/src/kernel.rs`. Buffers are checked by the caller; `rest_positions`/`rest_normals` are the
     /// mesh's rest buffers.
     pub fn deform(
         &self,

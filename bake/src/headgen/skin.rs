@@ -334,7 +334,7 @@ impl Ring {
 
     /// The skin point of this ring at angle `phi` (radians), design frame, mm.
     ///
-    /// Cavity rings are placed from the stomion by the cavity keys; between [`BLEND_FROM`] and
+    /// Cavity rings are placed from the stomion by the cavity keys; between `BLEND_FROM` (mm) and
     /// the slit's inner edge they are corrected by the difference between the face ring at the
     /// slit's inner edge and the cavity keys' version of it, faded in by a smoothstep (zero slope
     /// at both ends), so that the two families meet exactly and with the same tangent.
