@@ -49,6 +49,7 @@
 //! Any other JSON is an [`ErrorKind::UnknownJsonSchema`] error naming the three schemas.
 
 use super::error::{AlignedWord, ErrorKind, Fail, abridge};
+use super::textgrid::named_tier;
 use super::{Located, OVERLAP_EPS, Segment, Transcript, validate};
 use alloc::boxed::Box;
 use alloc::format;
@@ -871,21 +872,11 @@ fn choose_tier(tiers: &[MfaTier], wanted: Option<&str>) -> Result<usize, Fail> {
             .collect()
     };
     if let Some(w) = wanted {
-        let found = tiers.iter().position(|t| t.name == w).or_else(|| {
-            tiers
-                .iter()
-                .position(|t| t.name.trim().eq_ignore_ascii_case(w.trim()))
-        });
-        return match found {
-            Some(i) if tiers.get(i).is_some_and(|t| t.interval) => Ok(i),
-            Some(_) => Err(Fail::nowhere(ErrorKind::NotAnIntervalTier {
-                name: String::from(w),
-            })),
-            None => Err(Fail::nowhere(ErrorKind::TierNotFound {
-                wanted: String::from(w),
-                available: available(),
-            })),
-        };
+        return named_tier(
+            tiers.iter().map(|t| (t.name.as_str(), t.interval)),
+            w,
+            available,
+        );
     }
     if let Some(i) = tiers
         .iter()

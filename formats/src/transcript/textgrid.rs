@@ -295,6 +295,31 @@ const DEFAULT_TIERS: [&str; 7] = [
     "phones", "phone", "phons", "phonemes", "phoneme", "segments", "segment",
 ];
 
+/// The index of the tier named `wanted` (exact name, else case-insensitive) among tiers given
+/// as `(name, is an interval tier)`: an error if there is none (listing `available()`) or if it
+/// is a point tier. Shared by every reader with named tiers.
+pub(crate) fn named_tier<'t>(
+    tiers: impl Iterator<Item = (&'t str, bool)> + Clone,
+    wanted: &str,
+    available: impl FnOnce() -> Vec<String>,
+) -> Result<usize, Fail> {
+    let found = tiers.clone().position(|t| t.0 == wanted).or_else(|| {
+        tiers
+            .clone()
+            .position(|t| t.0.trim().eq_ignore_ascii_case(wanted.trim()))
+    });
+    match found.map(|i| (i, tiers.clone().nth(i).is_some_and(|t| t.1))) {
+        Some((i, true)) => Ok(i),
+        Some((_, false)) => Err(Fail::nowhere(ErrorKind::NotAnIntervalTier {
+            name: String::from(wanted),
+        })),
+        None => Err(Fail::nowhere(ErrorKind::TierNotFound {
+            wanted: String::from(wanted),
+            available: available(),
+        })),
+    }
+}
+
 fn choose(tiers: &[Tier], wanted: Option<&str>) -> Result<usize, Fail> {
     let available = || -> Vec<String> {
         tiers
@@ -310,21 +335,11 @@ fn choose(tiers: &[Tier], wanted: Option<&str>) -> Result<usize, Fail> {
             .collect()
     };
     if let Some(w) = wanted {
-        let found = tiers.iter().position(|t| t.name == w).or_else(|| {
-            tiers
-                .iter()
-                .position(|t| t.name.trim().eq_ignore_ascii_case(w.trim()))
-        });
-        return match found {
-            Some(i) if tiers.get(i).is_some_and(|t| t.interval) => Ok(i),
-            Some(_) => Err(Fail::nowhere(ErrorKind::NotAnIntervalTier {
-                name: String::from(w),
-            })),
-            None => Err(Fail::nowhere(ErrorKind::TierNotFound {
-                wanted: String::from(w),
-                available: available(),
-            })),
-        };
+        return named_tier(
+            tiers.iter().map(|t| (t.name.as_str(), t.interval)),
+            w,
+            available,
+        );
     }
     for name in DEFAULT_TIERS {
         if let Some(i) = tiers
