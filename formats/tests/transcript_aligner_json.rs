@@ -5,8 +5,10 @@
 //! MFA JSON file from a real MFA alignment in the shared corpus (`../shared/corpus/phones`, or
 //! `VISEMA_SHARED`) and FAILS when the corpus is absent.
 
+mod transcript_support;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::PathBuf;
+use transcript_support::Rng;
 use visema_formats::phone::{self, Alphabet, MapError, MapOptions, MapWarning};
 use visema_formats::transcript::{
     self, ErrorKind, Format, ReadOptions, Segment, Transcript, TranscriptError,
@@ -534,22 +536,6 @@ fn every_truncation_of_the_fixtures_is_an_error_with_a_line() {
     }
 }
 
-struct Rng(u64);
-
-impl Rng {
-    /// splitmix64.
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
-
 #[test]
 fn mutated_fixtures_never_panic_and_what_reads_is_valid() {
     let two = two_speakers();
@@ -645,19 +631,6 @@ fn mutated_fixtures_never_panic_and_what_reads_is_valid() {
     assert!(oks > 300 && errs > 1500, "{oks} read, {errs} rejected");
 }
 
-fn shared_phones() -> PathBuf {
-    let shared = std::env::var_os("VISEMA_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"));
-    let dir = shared.join("corpus/phones");
-    assert!(
-        dir.is_dir(),
-        "this test reads the shared corpus at {} (set VISEMA_SHARED): not found",
-        dir.display()
-    );
-    dir
-}
-
 /// The tiers as MFA's JSON export writes them: `[begin, end, label]` per entry, floats in
 /// Python's shortest form (Rust's `Display` for f64 is the same shortest round-trip form).
 fn mfa_json(tiers: &[(&str, &Transcript)], end: f64) -> String {
@@ -690,7 +663,7 @@ fn mfa_json(tiers: &[(&str, &Transcript)], end: f64) -> String {
 
 #[test]
 fn a_real_mfa_alignment_reads_the_same_as_json_and_as_textgrid() {
-    let path = shared_phones().join("mfa-en/mfa_michael.TextGrid");
+    let path = transcript_support::corpus_phones().join("mfa-en/mfa_michael.TextGrid");
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     let mut o = ReadOptions::new("mfa_michael.TextGrid");
     let phones = transcript::read(&bytes, &o).expect("phones tier");

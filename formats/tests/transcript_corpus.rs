@@ -4,20 +4,13 @@
 //!
 //! These tests need the shared corpus and FAIL (they do not skip) when it is absent.
 
+mod transcript_support;
+
 use std::path::PathBuf;
 use visema_formats::transcript::{self, ErrorKind, Format, ReadOptions, Transcript};
 
 fn phones_dir() -> PathBuf {
-    let shared = std::env::var_os("VISEMA_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"));
-    let dir = shared.join("corpus/phones");
-    assert!(
-        dir.is_dir(),
-        "these tests read the shared corpus at {} (set VISEMA_SHARED to the folder holding corpus/): not found",
-        dir.display()
-    );
-    dir
+    transcript_support::corpus_phones()
 }
 
 fn read(rel: &str, tier: Option<&str>) -> Result<Transcript, transcript::TranscriptError> {

@@ -2,6 +2,9 @@
 //! read as a `.lab` file (state-level lines merged, scores and word labels ignored), errors at
 //! their real line in the whole file, and no panic on any prefix or byte mutation.
 
+mod transcript_support;
+
+use transcript_support::Rng;
 use visema_formats::transcript::{
     self, ErrorKind, Format, ReadOptions, Segment, Transcript, TranscriptError,
 };
@@ -230,18 +233,6 @@ fn seg(start: f64, end: f64, label: &str) -> Segment {
         start,
         end,
         label: label.into(),
-    }
-}
-
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
     }
 }
 

@@ -6,41 +6,16 @@
 //! errors with a line; whatever still reads is a valid transcript (finite, sorted, no overlap)
 //! that the phone mapper handles without panicking.
 
+mod transcript_support;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
+use transcript_support::Rng;
 use visema_formats::phone::{self, MapOptions};
 use visema_formats::transcript::{self, ErrorKind, ReadOptions, Transcript};
 
-struct Rng(u64);
-
-impl Rng {
-    /// splitmix64.
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        if n == 0 {
-            0
-        } else {
-            (self.next() % n as u64) as usize
-        }
-    }
-}
-
 fn corpus() -> Vec<(String, Vec<u8>)> {
-    let shared = std::env::var_os("VISEMA_SHARED")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared"));
-    let dir = shared.join("corpus/phones");
-    assert!(
-        dir.is_dir(),
-        "this test reads the shared corpus at {} (set VISEMA_SHARED): not found",
-        dir.display()
-    );
+    let dir = transcript_support::corpus_phones();
     let mut files = Vec::new();
     let mut subs: Vec<PathBuf> = std::fs::read_dir(&dir)
         .expect("corpus")

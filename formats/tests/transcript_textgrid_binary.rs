@@ -6,6 +6,8 @@
 //! present. Without Praat the Praat parts print `skipped: praat not found (apt-get install
 //! praat)` and pass.
 
+mod transcript_support;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use visema_formats::transcript::{
@@ -104,13 +106,13 @@ fn text_grids() -> Vec<PathBuf> {
         out.extend(v);
     };
     add(workspace().join("assets/utterances"));
-    let corpus = workspace().join("../shared/corpus/phones");
-    if let Ok(rd) = std::fs::read_dir(&corpus) {
-        let mut subs: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
-        subs.sort();
-        for s in subs {
-            add(s);
-        }
+    // The shared corpus must be there (the test fails, saying so, when it is not).
+    let corpus = transcript_support::corpus_phones();
+    let rd = std::fs::read_dir(&corpus).expect("the corpus folder lists");
+    let mut subs: Vec<PathBuf> = rd.filter_map(|e| e.ok().map(|e| e.path())).collect();
+    subs.sort();
+    for s in subs {
+        add(s);
     }
     out
 }
