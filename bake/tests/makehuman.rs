@@ -256,3 +256,58 @@ fn one_object_with_materials_bakes_as_the_grouped_head() {
     assert_eq!(out.pack.rig.p2, grouped.pack.rig.p2);
     assert_eq!(out.pack.rig.tmj, grouped.pack.rig.tmj);
 }
+
+/// The neck is cut cleanly: no face of the skin hangs from the rest of the cut by a single
+/// edge (a face with two or more edges on the open boundary is a tooth of a jagged cut line,
+/// which renders as a spike under the jaw; `makehuman_head` drops them).
+#[test]
+fn the_neck_cut_has_no_spikes() {
+    let text = std::fs::read_to_string(asset("head.obj")).expect("head.obj");
+    let mut group = "";
+    let mut faces: Vec<Vec<u32>> = Vec::new();
+    for line in text.lines() {
+        if let Some(g) = line.strip_prefix("g ") {
+            group = g.trim();
+        } else if let Some(f) = line.strip_prefix("f ")
+            && group == "body"
+        {
+            let ix = f.split_whitespace().map(|c| {
+                c.split('/')
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .expect("face index")
+            });
+            faces.push(ix.collect());
+        }
+    }
+    assert!(faces.len() > 4000, "the skin has {} faces", faces.len());
+    let edges = |f: &[u32]| {
+        (0..f.len())
+            .map(|i| {
+                (
+                    f[i].min(f[(i + 1) % f.len()]),
+                    f[i].max(f[(i + 1) % f.len()]),
+                )
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut uses = std::collections::HashMap::<(u32, u32), u32>::new();
+    for f in &faces {
+        for e in edges(f) {
+            *uses.entry(e).or_default() += 1;
+        }
+    }
+    let boundary = uses.values().filter(|&&n| n == 1).count();
+    assert!(
+        boundary > 20,
+        "the neck cut has only {boundary} boundary edges"
+    );
+    let spikes: Vec<&Vec<u32>> = faces
+        .iter()
+        .filter(|f| edges(f).iter().filter(|e| uses[e] == 1).count() >= 2)
+        .collect();
+    assert!(
+        spikes.is_empty(),
+        "faces hanging from the neck cut: {spikes:?}"
+    );
+}

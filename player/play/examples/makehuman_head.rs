@@ -8,7 +8,8 @@
 //!
 //! The argument is the unpacked wheel (the directory holding `anny/data/...`). Options:
 //! `-o DIR` (default `assets/heads/makehuman`), `--neck-y DM` (default 5.75: body faces whose
-//! every vertex lies at or above this height, in the wheel's decimetres, are kept).
+//! every vertex lies at or above this height, in the wheel's decimetres, are kept, less the
+//! faces that would hang from the cut by one edge: see `without_spikes`).
 //!
 //! Deterministic: the same wheel gives the same bytes. Never run by the tests.
 
@@ -228,10 +229,12 @@ fn run() -> Result<(), String> {
             return fail(format!("base.obj has no group {name}"));
         };
         let kept: Vec<Vec<u32>> = if name == "body" {
-            fs.iter()
-                .filter(|f| f.iter().all(|&v| obj.verts[v as usize].1[1] >= a.neck_y))
-                .cloned()
-                .collect()
+            without_spikes(
+                fs.iter()
+                    .filter(|f| f.iter().all(|&v| obj.verts[v as usize].1[1] >= a.neck_y))
+                    .cloned()
+                    .collect(),
+            )
         } else {
             fs.clone()
         };
@@ -299,6 +302,31 @@ fn run() -> Result<(), String> {
         dropped
     );
     Ok(())
+}
+
+/// The cut without its spikes: a face with two or more edges on the cut's boundary hangs
+/// below the cut line by one edge (a tooth of the jagged neck line, which renders as a
+/// spike under the jaw); such faces are dropped until none is left. Cost: O(faces) per round.
+fn without_spikes(mut faces: Vec<Vec<u32>>) -> Vec<Vec<u32>> {
+    fn edges(f: &[u32]) -> impl Iterator<Item = (u32, u32)> + '_ {
+        (0..f.len()).map(move |i| {
+            let (a, b) = (f[i], f[(i + 1) % f.len()]);
+            (a.min(b), a.max(b))
+        })
+    }
+    loop {
+        let mut uses: BTreeMap<(u32, u32), u32> = BTreeMap::new();
+        for f in &faces {
+            for e in edges(f) {
+                *uses.entry(e).or_default() += 1;
+            }
+        }
+        let before = faces.len();
+        faces.retain(|f| edges(f).filter(|e| uses.get(e) == Some(&1)).count() < 2);
+        if faces.len() == before {
+            return faces;
+        }
+    }
 }
 
 fn write_obj(

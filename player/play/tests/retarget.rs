@@ -425,7 +425,14 @@ fn skinned_and_multi_primitive_avatars_fit_the_same() {
         }
         let ibm_at = bin.len();
         bin.extend(ibm.iter().flat_map(|f| f.to_le_bytes()));
-        // JOINTS_0 = 0, WEIGHTS_0 = (1, 0, 0, 0) for the body's 4328 vertices and the tongue's 226.
+        // JOINTS_0 = 0, WEIGHTS_0 = (1, 0, 0, 0) for the body's and the tongue's vertices.
+        let count = |mesh: usize| {
+            let a = &v["meshes"][mesh]["primitives"][0]["attributes"]["POSITION"];
+            v["accessors"][a.as_u64().unwrap() as usize]["count"]
+                .as_u64()
+                .unwrap() as usize
+        };
+        let (body, tongue_n) = (count(0), count(3));
         let mut attach = |count: usize| -> (usize, usize) {
             let j_at = bin.len();
             bin.extend(std::iter::repeat_n(0u8, 4 * count));
@@ -436,29 +443,29 @@ fn skinned_and_multi_primitive_avatars_fit_the_same() {
             }
             (j_at, w_at)
         };
-        let (bj, bw) = attach(4328);
-        let (tj, tw) = attach(226);
+        let (bj, bw) = attach(body);
+        let (tj, tw) = attach(tongue_n);
         let views = v["bufferViews"].as_array_mut().unwrap();
         let nv = views.len();
         views.push(json!({"buffer": 0, "byteOffset": ibm_at, "byteLength": 64}));
-        views.push(json!({"buffer": 0, "byteOffset": bj, "byteLength": 4 * 4328}));
-        views.push(json!({"buffer": 0, "byteOffset": bw, "byteLength": 16 * 4328}));
-        views.push(json!({"buffer": 0, "byteOffset": tj, "byteLength": 4 * 226}));
-        views.push(json!({"buffer": 0, "byteOffset": tw, "byteLength": 16 * 226}));
+        views.push(json!({"buffer": 0, "byteOffset": bj, "byteLength": 4 * body}));
+        views.push(json!({"buffer": 0, "byteOffset": bw, "byteLength": 16 * body}));
+        views.push(json!({"buffer": 0, "byteOffset": tj, "byteLength": 4 * tongue_n}));
+        views.push(json!({"buffer": 0, "byteOffset": tw, "byteLength": 16 * tongue_n}));
         let acc = v["accessors"].as_array_mut().unwrap();
         let na = acc.len();
         acc.push(json!({"bufferView": nv, "componentType": 5126, "count": 1, "type": "MAT4"}));
         acc.push(
-            json!({"bufferView": nv + 1, "componentType": 5121, "count": 4328, "type": "VEC4"}),
+            json!({"bufferView": nv + 1, "componentType": 5121, "count": body, "type": "VEC4"}),
         );
         acc.push(
-            json!({"bufferView": nv + 2, "componentType": 5126, "count": 4328, "type": "VEC4"}),
+            json!({"bufferView": nv + 2, "componentType": 5126, "count": body, "type": "VEC4"}),
         );
         acc.push(
-            json!({"bufferView": nv + 3, "componentType": 5121, "count": 226, "type": "VEC4"}),
+            json!({"bufferView": nv + 3, "componentType": 5121, "count": tongue_n, "type": "VEC4"}),
         );
         acc.push(
-            json!({"bufferView": nv + 4, "componentType": 5126, "count": 226, "type": "VEC4"}),
+            json!({"bufferView": nv + 4, "componentType": 5126, "count": tongue_n, "type": "VEC4"}),
         );
         v["meshes"][0]["primitives"][0]["attributes"]["JOINTS_0"] = json!(na + 1);
         v["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = json!(na + 2);
