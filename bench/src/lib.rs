@@ -9,6 +9,7 @@
 //! * [`timing`]: the binary's robust timing (warm-up, samples, median).
 //! * [`alloc_count`] and [`memory`]: heap accounting with a counting global allocator.
 //! * [`wasm`]: the runtime's size for `wasm32-unknown-unknown`.
+//! * [`web`]: the web page's costs in headless Chromium (`web/measure.mjs`).
 //! * [`align`]: `visema-bench align`, the forced aligner against the even-spread baseline.
 //! * [`packsize`]: the pack beside `gltfpack -cc` of the same mesh, and its decode time.
 //! * [`report`]: the table and the JSON (`--json FILE`).
@@ -27,4 +28,5 @@ pub mod sparse;
 pub mod spheroids;
 pub mod timing;
 pub mod wasm;
+pub mod web;
 pub mod workload;

@@ -1,9 +1,10 @@
-//! `visema-bench [--quick] [--json FILE] [--sizes N,N,...] [--no-wasm]`
+//! `visema-bench [--quick] [--json FILE] [--sizes N,N,...] [--no-wasm] [--no-web]`
 //!
 //! Builds the reference head at 10k, 100k and 1M triangles (`--quick`: 10k and 100k), bakes
 //! each, times a player frame against the three baselines, measures pack sizes, quantization
-//! error, heap use and the wasm runtime's size, prints one table with the ratios and the goals,
-//! and with `--json FILE` writes the results (schema of issue 6). Progress goes to stderr.
+//! error, heap use, the wasm runtime's size and the web page's costs (`web/measure.mjs` in
+//! headless Chromium, on the 100k head), prints one table with the ratios and the goals, and
+//! with `--json FILE` writes the results (schema of issue 6). Progress goes to stderr.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -11,6 +12,7 @@ use std::process::ExitCode;
 use visema_bench::alloc_count::CountingAlloc;
 use visema_bench::report::{FrameNs, Results, SizeResult, Wasm};
 use visema_bench::timing::{Budget, Clock, measure_interleaved};
+use visema_bench::web::{self, Page};
 use visema_bench::workload::{BenchError, QUICK_SIZES, SIZES, Workload, bake_glb};
 use visema_bench::{memory, packsize, wasm};
 use visema_formats::pack::{Section, list_sections};
@@ -23,9 +25,11 @@ struct Args {
     json: Option<PathBuf>,
     sizes: Option<Vec<usize>>,
     wasm: bool,
+    web: bool,
 }
 
-const USAGE: &str = "usage: visema-bench [--quick] [--json FILE] [--sizes N,N,...] [--no-wasm]";
+const USAGE: &str =
+    "usage: visema-bench [--quick] [--json FILE] [--sizes N,N,...] [--no-wasm] [--no-web]";
 
 fn parse_args() -> Result<Args, String> {
     let mut a = Args {
@@ -33,12 +37,14 @@ fn parse_args() -> Result<Args, String> {
         json: None,
         sizes: None,
         wasm: true,
+        web: true,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
         match arg.as_str() {
             "--quick" => a.quick = true,
             "--no-wasm" => a.wasm = false,
+            "--no-web" => a.web = false,
             "--json" => a.json = Some(PathBuf::from(it.next().ok_or("--json needs a file name")?)),
             "--sizes" => {
                 let v = it.next().ok_or("--sizes needs a list like 10000,100000")?;
@@ -101,6 +107,7 @@ fn run(args: &Args) -> Result<Results, BenchError> {
     let mut mem = None;
     let mut notes = Vec::new();
     let mut smoke_pack: Option<Vec<u8>> = None;
+    let mut page_pack: Option<Vec<u8>> = None;
     let gltfpack = packsize::Gltfpack::find();
     if let Err(why) = &gltfpack {
         eprintln!("visema-bench: pack sizes without gltfpack: {why}");
@@ -148,6 +155,7 @@ fn run(args: &Args) -> Result<Results, BenchError> {
         // Memory at the size the frame goals are stated at (or the largest below it).
         if mem.is_none() || w.triangles <= 150_000 {
             mem = Some((w.triangles, memory::measure(&w.pack_bytes)?));
+            page_pack = Some(w.pack_bytes.clone());
         }
         results.push(SizeResult {
             triangles: w.triangles,
@@ -216,6 +224,19 @@ fn run(args: &Args) -> Result<Results, BenchError> {
     } else {
         Wasm::Skipped("--no-wasm".to_string())
     };
+    let page = match (&page_pack, args.web) {
+        (Some(pack), true) => {
+            eprintln!("visema-bench: the web page in headless Chromium (web/measure.mjs)");
+            let p = web::measure(pack);
+            match &p {
+                Page::Measured(_) => {}
+                Page::Skipped(why) => eprintln!("visema-bench: web page skipped: {why}"),
+                Page::Failed(why) => eprintln!("visema-bench: web page failed: {why}"),
+            }
+            p
+        }
+        _ => Page::Skipped("--no-web".to_string()),
+    };
     let command = std::iter::once("visema-bench".to_string())
         .chain(std::env::args().skip(1).filter(|a| a != "--bench"))
         .collect::<Vec<_>>()
@@ -230,6 +251,7 @@ fn run(args: &Args) -> Result<Results, BenchError> {
         read_then_new_peak_heap_bytes: m.read_then_new_peak_heap_bytes,
         memory_pack_bytes: m.pack_bytes,
         wasm,
+        page,
         clock: Clock::best().describe().to_string(),
         machine: machine(),
         command,
@@ -283,7 +305,7 @@ fn main() -> ExitCode {
         eprintln!("visema-bench: wrote {}", path.display());
     }
     if results.failed() {
-        eprintln!("visema-bench: failed (see the wasm line above)");
+        eprintln!("visema-bench: failed (see the wasm or web page line above)");
         return ExitCode::FAILURE;
     }
     ExitCode::SUCCESS

@@ -106,6 +106,8 @@ pub struct Results {
     pub memory_pack_bytes: usize,
     /// The wasm runtime's size, or why it was not measured.
     pub wasm: Wasm,
+    /// The web page's costs (`web/measure.mjs`), or why they were not measured.
+    pub page: crate::web::Page,
     /// What the frame times measure (the thread's CPU time or the wall clock).
     pub clock: String,
     /// What the machine is (one line), for the table's header.
@@ -286,10 +288,10 @@ impl Results {
         g
     }
 
-    /// Whether the run itself failed (a failed wasm build or smoke test): the binary exits
-    /// non-zero after writing its results.
+    /// Whether the run itself failed (a failed wasm build or smoke test, or a failed page
+    /// measurement): the binary exits non-zero after writing its results.
     pub fn failed(&self) -> bool {
-        matches!(self.wasm, Wasm::Failed(_))
+        matches!(self.wasm, Wasm::Failed(_)) || matches!(self.page, crate::web::Page::Failed(_))
     }
 
     /// The JSON of issue 6: `{"sizes": [...], "allocations_per_frame", "steady_heap_bytes",
@@ -346,6 +348,11 @@ impl Results {
                 Wasm::Failed(why) => format!("failed: {why}"),
             },
             "clock": self.clock,
+            "web": match &self.page {
+                crate::web::Page::Measured(v) => v.clone(),
+                crate::web::Page::Skipped(why) => json!(format!("skipped: {why}")),
+                crate::web::Page::Failed(why) => json!(format!("failed: {why}")),
+            },
             "gltfpack_version": self.gltfpack.as_ref().ok(),
             "mediapipe": self.mediapipe.as_ref().map(|m| {
                 let mut e = json!({
@@ -498,6 +505,15 @@ impl Results {
                 Wasm::Failed(why) => format!("**failed** ({why})"),
             }
         );
+        let _ = writeln!(
+            t,
+            "\n{}.",
+            match &self.page {
+                crate::web::Page::Measured(v) => crate::web::line(v),
+                crate::web::Page::Skipped(why) => format!("Web page: not measured ({why})"),
+                crate::web::Page::Failed(why) => format!("Web page: **failed** ({why})"),
+            }
+        );
         if let Some(m) = &self.mediapipe {
             let _ = writeln!(t, "\n{}.", crate::packsize::mediapipe_line(m));
         }
@@ -596,6 +612,7 @@ mod tests {
             read_then_new_peak_heap_bytes: 30,
             memory_pack_bytes: 400,
             wasm: Wasm::Skipped("no target".into()),
+            page: crate::web::Page::Skipped("no node".into()),
             clock: "thread CPU time".into(),
             machine: "test".into(),
             command: "test".into(),
@@ -623,7 +640,8 @@ mod tests {
                 "sizes",
                 "steady_heap_bytes",
                 "wasm",
-                "wasm_bytes"
+                "wasm_bytes",
+                "web"
             ]
         );
         let s = &v["sizes"][0];
@@ -682,6 +700,24 @@ mod tests {
         let wasm = r.goals().pop().unwrap();
         assert_eq!(wasm.met, Some(false));
         assert!(r.table().contains("**failed**"));
+    }
+
+    #[test]
+    fn the_web_page_is_reported_and_a_failed_one_fails_the_run() {
+        let mut r = sample();
+        assert_eq!(r.to_json()["web"], "skipped: no node");
+        assert!(r.table().contains("Web page: not measured (no node)"));
+        r.page = crate::web::Page::Measured(json!({"head_100k": {"triangles": 100016}}));
+        assert!(!r.failed());
+        assert_eq!(r.to_json()["web"]["head_100k"]["triangles"], 100016);
+        assert!(r.table().contains("at 100016 triangles"));
+        r.page = crate::web::Page::Failed("web/measure.mjs: timeout".into());
+        assert!(r.failed());
+        assert_eq!(r.to_json()["web"], "failed: web/measure.mjs: timeout");
+        assert!(
+            r.table()
+                .contains("Web page: **failed** (web/measure.mjs: timeout)")
+        );
     }
 
     #[test]

@@ -64,7 +64,24 @@ fn target_installed() -> Option<bool> {
     })
 }
 
-fn last_line(bytes: &[u8]) -> String {
+/// Runs `cargo ARGS` in the workspace with [`target_dir`]; on failure, why in one line (the
+/// last line cargo wrote on stderr).
+pub(crate) fn cargo_build(args: &[&str]) -> Result<(), String> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let out = Command::new(cargo)
+        .current_dir(workspace_root())
+        .args(args)
+        .env("CARGO_TARGET_DIR", target_dir())
+        .output();
+    match out {
+        Ok(o) if o.status.success() => Ok(()),
+        Ok(o) => Err(last_line(&o.stderr)),
+        Err(e) => Err(format!("cannot run cargo: {e}")),
+    }
+}
+
+/// The last non-empty line of a process's output.
+pub(crate) fn last_line(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes)
         .lines()
         .rev()
@@ -97,31 +114,19 @@ pub fn measure() -> WasmSize {
         // No rustup: the toolchain may still have the target; the build will tell.
         None => {}
     }
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let out = Command::new(cargo)
-        .current_dir(workspace_root())
-        .args([
-            "build",
-            "--quiet",
-            "-p",
-            "visema-wasm",
-            "--lib",
-            "--profile",
-            "wasm",
-            "--target",
-            TARGET,
-        ])
-        .env("CARGO_TARGET_DIR", target_dir())
-        .output();
-    match out {
-        Ok(o) if o.status.success() => {}
-        Ok(o) => {
-            return WasmSize::Failed(format!(
-                "building visema-wasm for {TARGET} failed: {}",
-                last_line(&o.stderr)
-            ));
-        }
-        Err(e) => return WasmSize::Failed(format!("cannot run cargo: {e}")),
+    let build = cargo_build(&[
+        "build",
+        "--quiet",
+        "-p",
+        "visema-wasm",
+        "--lib",
+        "--profile",
+        "wasm",
+        "--target",
+        TARGET,
+    ]);
+    if let Err(why) = build {
+        return WasmSize::Failed(format!("building visema-wasm for {TARGET} failed: {why}"));
     }
     let path = target_dir()
         .join(TARGET)
