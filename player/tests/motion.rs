@@ -1,7 +1,7 @@
 //! Jaw and lips (eqs. 1-8), trajectories (the damped model and eq. 9), closure and aperture,
-//! deformation; and the motion on real heads (the reference head, MakeHuman and the MediaPipe face) for
-//! real speech (the espeak-ng pt-BR corpus and the sample utterances): the speed of the lips,
-//! the closures, the open vowels and the speech envelope.
+//! deformation; and the motion on real heads (the reference head, MakeHuman and the MediaPipe
+//! face) for real speech (the espeak-ng pt-BR corpus and the sample utterances): the speed of
+//! the lips, the closures, the open vowels and the speech envelope.
 
 mod common;
 
