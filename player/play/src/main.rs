@@ -68,25 +68,64 @@ impl PhoneOpts {
             lang: self.lang.clone(),
         }
     }
+}
 
-    /// Loads the pack and the phones and streams the phones through the player with the
-    /// trajectory model of `motion`, then runs `then` on them: what trace, render, export and
-    /// plot share.
+/// The speech a command plays: where the phones come from, how they are read and how the
+/// fiducials move (what trace, render, export, plot, curves and retarget share).
+#[derive(Args, Debug, Clone)]
+struct SpeechOpts {
+    #[command(flatten)]
+    phones: PhoneInput,
+    #[command(flatten)]
+    opts: PhoneOpts,
+    #[command(flatten)]
+    motion: MotionOpts,
+}
+
+impl SpeechOpts {
+    /// Where the phones come from and how they are read.
+    fn args(&self) -> Result<PhoneArgs> {
+        Ok(self.opts.to_args(self.phones.source()?))
+    }
+
+    /// The trajectory model.
+    fn interp(&self) -> Interp {
+        self.motion.interp.into()
+    }
+
+    /// `--audio`, the recording.
+    fn audio(&self) -> Option<PathBuf> {
+        self.phones.audio.clone()
+    }
+}
+
+/// A head pack and the speech it plays: what trace, render, export and plot share.
+#[derive(Args, Debug, Clone)]
+struct Played {
+    /// Head pack (.vpk) made by visema-bake.
+    pack: PathBuf,
+    #[command(flatten)]
+    speech: SpeechOpts,
+}
+
+impl Played {
+    /// Checks `fps`, loads the pack and the phones and streams the phones through the player,
+    /// then runs `then` on them and the checked `fps`.
     fn play<T>(
         &self,
-        motion: &MotionOpts,
-        pack: &Path,
-        phones: &PhoneInput,
+        fps: f64,
         quiet: bool,
-        then: impl FnOnce(&cmd::Loaded, &Stream) -> Result<T>,
+        then: impl FnOnce(&cmd::Loaded, &Stream, f64) -> Result<T>,
     ) -> Result<T> {
-        let l = cmd::load(pack, &self.to_args(phones.source()?), quiet)?;
+        let fps = timeline::check_fps(fps)?;
+        let speech = &self.speech;
+        let l = cmd::load(&self.pack, &speech.args()?, quiet)?;
         let options = StreamOptions {
-            strict: self.strict,
-            interp: motion.interp.into(),
+            strict: speech.opts.strict,
+            interp: speech.interp(),
         };
         let stream = timeline::stream(&l.player, &l.phones, options, quiet)?;
-        then(&l, &stream)
+        then(&l, &stream, fps)
     }
 }
 
@@ -183,14 +222,8 @@ enum Command {
     },
     /// One CSV row per frame: pose, fiducials, and the mouth measured on the deformed mesh.
     Trace {
-        /// Head pack (.vpk) made by visema-bake.
-        pack: PathBuf,
         #[command(flatten)]
-        phones: PhoneInput,
-        #[command(flatten)]
-        opts: PhoneOpts,
-        #[command(flatten)]
-        motion: MotionOpts,
+        played: Played,
         /// Frames per second.
         #[arg(long, default_value_t = 25.0)]
         fps: f64,
@@ -202,44 +235,16 @@ enum Command {
     Pose {
         /// Head pack.
         pack: PathBuf,
-        /// A viseme of the language table (e.g. a, u, p1; rest).
-        #[arg(long)]
-        viseme: Option<String>,
-        /// Jaw opening, degrees (positive opens).
-        #[arg(long, allow_negative_numbers = true)]
-        jaw_deg: Option<f32>,
-        /// Jaw translation forward (head y), mm.
-        #[arg(long, allow_negative_numbers = true)]
-        jaw_ty: Option<f32>,
-        /// Jaw translation up (head z), mm.
-        #[arg(long, allow_negative_numbers = true)]
-        jaw_tz: Option<f32>,
-        /// Upper-lip offset X,Y,Z (mm, head frame).
-        #[arg(long, allow_hyphen_values = true, value_parser = cmd::pose::parse_vec3)]
-        upper: Option<[f32; 3]>,
-        /// Lower-lip offset X,Y,Z (mm, head frame, before the jaw).
-        #[arg(long, allow_hyphen_values = true, value_parser = cmd::pose::parse_vec3)]
-        lower: Option<[f32; 3]>,
-        /// Right-corner offset X,Y,Z (mm, head frame; mirrored on the left).
-        #[arg(long, allow_hyphen_values = true, value_parser = cmd::pose::parse_vec3)]
-        corner: Option<[f32; 3]>,
-        /// Language table for --viseme.
-        #[arg(long)]
-        lang: Option<String>,
+        #[command(flatten)]
+        pose: cmd::pose::PoseArgs,
         /// Output .obj or .glb.
         #[arg(short, long)]
         output: PathBuf,
     },
     /// Render the speaking head (software renderer) to .mp4 (ffmpeg), .gif or a PNG directory.
     Render {
-        /// Head pack.
-        pack: PathBuf,
         #[command(flatten)]
-        phones: PhoneInput,
-        #[command(flatten)]
-        opts: PhoneOpts,
-        #[command(flatten)]
-        motion: MotionOpts,
+        played: Played,
         /// Frames per second.
         #[arg(long, default_value_t = 25.0)]
         fps: f64,
@@ -258,14 +263,8 @@ enum Command {
     },
     /// Animated glTF 2.0 (.glb): jaw joint + lip morph targets, one keyframe per frame.
     Export {
-        /// Head pack.
-        pack: PathBuf,
         #[command(flatten)]
-        phones: PhoneInput,
-        #[command(flatten)]
-        opts: PhoneOpts,
-        #[command(flatten)]
-        motion: MotionOpts,
+        played: Played,
         /// Keyframes per second.
         #[arg(long, default_value_t = 30.0)]
         fps: f64,
@@ -275,14 +274,8 @@ enum Command {
     },
     /// Plot the fiducial trajectories, jaw and aperture with the phone labels (.png or .svg).
     Plot {
-        /// Head pack.
-        pack: PathBuf,
         #[command(flatten)]
-        phones: PhoneInput,
-        #[command(flatten)]
-        opts: PhoneOpts,
-        #[command(flatten)]
-        motion: MotionOpts,
+        played: Played,
         /// Samples per second of the curves.
         #[arg(long, default_value_t = 200.0)]
         fps: f64,
@@ -294,11 +287,7 @@ enum Command {
     /// Sync, TalkingHead.
     Curves {
         #[command(flatten)]
-        phones: PhoneInput,
-        #[command(flatten)]
-        opts: PhoneOpts,
-        #[command(flatten)]
-        motion: MotionOpts,
+        speech: SpeechOpts,
         /// The rig.
         #[arg(long, value_enum)]
         rig: RigArg,
@@ -324,11 +313,7 @@ enum Command {
         /// The avatar (.glb), skinned or not, with ARKit or Oculus morph targets.
         avatar: PathBuf,
         #[command(flatten)]
-        phones: PhoneInput,
-        #[command(flatten)]
-        opts: PhoneOpts,
-        #[command(flatten)]
-        motion: MotionOpts,
+        speech: SpeechOpts,
         /// Keyframes per second.
         #[arg(long, default_value_t = 30.0)]
         fps: f64,
@@ -429,23 +414,8 @@ enum Command {
     /// Serve the web player (web/) on 127.0.0.1 and print its URL: the head speaking in the
     /// browser, with drag-and-drop of your own pack, WAVE and transcription.
     Serve {
-        /// Head pack to start on (default: the embedded MakeHuman head).
-        pack: Option<PathBuf>,
-        /// Port (0: any free one).
-        #[arg(long, default_value_t = 8765)]
-        port: u16,
-        /// Speech to start on (WAVE; default: the embedded sample).
-        #[arg(long)]
-        audio: Option<PathBuf>,
-        /// Its transcription (default: the embedded sample's).
-        #[arg(long)]
-        phones: Option<PathBuf>,
-        /// The page's directory (default: web/ of this workspace).
-        #[arg(long)]
-        web: Option<PathBuf>,
-        /// Directory with prebuilt visema.wasm and visema-readers.wasm (default: built with cargo).
-        #[arg(long)]
-        wasm: Option<PathBuf>,
+        #[command(flatten)]
+        args: visema_play::serve::ServeArgs,
     },
     /// A JSON summary of a head pack.
     Inspect {
@@ -457,29 +427,20 @@ enum Command {
     },
 }
 
-fn run(cli: Cli) -> Result<()> {
-    let quiet = cli.quiet;
-    let say = |s: String| {
-        if !quiet {
-            eprintln!("{s}");
-        }
-    };
-    let command = cli.command.unwrap_or(Command::Demo {
-        out: PathBuf::from("out"),
-        fps: 25.0,
-        size: (480, 480),
-    });
-    match command {
+/// Runs the command; what it wrote, for the one-line summary on stderr (`None`: it wrote to
+/// stdout, or has nothing to add).
+fn run(command: Command, quiet: bool) -> Result<Option<String>> {
+    let wrote =
+        |output: &Path, details: String| Some(format!("wrote {}{details}", output.display()));
+    Ok(match command {
         Command::Demo { out, fps, size } => {
             let fps = timeline::check_fps(fps)?;
             let written = cmd::demo::run(&out, fps, size, quiet)?;
-            if !quiet {
-                eprintln!("demo: wrote");
-                for p in written {
-                    eprintln!("  {}", p.display());
-                }
-            }
-            Ok(())
+            let listed: String = written
+                .iter()
+                .map(|p| format!("\n  {}", p.display()))
+                .collect();
+            Some(format!("demo: wrote{listed}"))
         }
         Command::Visemes {
             phones,
@@ -487,125 +448,78 @@ fn run(cli: Cli) -> Result<()> {
             output,
         } => {
             let text = cmd::visemes::run(&opts.to_args(phones.into()), quiet)?;
-            cmd::emit(output.as_deref(), text.as_bytes())
+            cmd::emit(output.as_deref(), text.as_bytes())?;
+            None
         }
         Command::Trace {
-            pack,
-            phones,
-            opts,
-            motion,
+            played,
             fps,
             output,
         } => {
-            let fps = timeline::check_fps(fps)?;
-            let text = opts.play(&motion, &pack, &phones, quiet, |l, stream| {
-                let dur = cmd::render::duration(l, phones.audio.as_deref(), fps, quiet)?;
+            let text = played.play(fps, quiet, |l, stream, fps| {
+                let dur = cmd::render::duration(l, played.speech.audio().as_deref(), fps, quiet)?;
                 cmd::trace::csv(l, stream, Clock::checked(dur, fps)?)
             })?;
-            cmd::emit(output.as_deref(), text.as_bytes())
+            cmd::emit(output.as_deref(), text.as_bytes())?;
+            None
         }
-        Command::Pose {
-            pack,
-            viseme,
-            jaw_deg,
-            jaw_ty,
-            jaw_tz,
-            upper,
-            lower,
-            corner,
-            lang,
-            output,
-        } => {
-            let args = cmd::pose::PoseArgs {
-                viseme,
-                jaw_deg,
-                jaw_ty,
-                jaw_tz,
-                upper,
-                lower,
-                corner,
-                lang,
-            };
-            cmd::pose::run(&pack, &args, &output)?;
-            say(format!("wrote {}", output.display()));
-            Ok(())
+        Command::Pose { pack, pose, output } => {
+            cmd::pose::run(&pack, &pose, &output)?;
+            wrote(&output, String::new())
         }
         Command::Render {
-            pack,
-            phones,
-            opts,
-            motion,
+            played,
             fps,
             size,
             framing,
             supersample,
             output,
         } => {
-            let fps = timeline::check_fps(fps)?;
-            let args = cmd::render::RenderArgs {
-                audio: phones.audio.clone(),
-                fps,
-                size,
-                framing: match framing {
-                    FramingArg::Lower => Framing::LowerFace,
-                    FramingArg::Full => Framing::FullFace,
-                },
-                supersample,
-                quiet,
-            };
-            let r = opts.play(&motion, &pack, &phones, quiet, |l, stream| {
+            let r = played.play(fps, quiet, |l, stream, fps| {
+                let args = cmd::render::RenderArgs {
+                    audio: played.speech.audio(),
+                    fps,
+                    size,
+                    framing: match framing {
+                        FramingArg::Lower => Framing::LowerFace,
+                        FramingArg::Full => Framing::FullFace,
+                    },
+                    supersample,
+                    quiet,
+                };
                 cmd::render::run(l, stream, &args, &output)
             })?;
-            say(format!(
-                "wrote {} ({} frames at {} fps{})",
-                output.display(),
-                r.frames,
-                r.fps,
-                if r.with_audio { ", with audio" } else { "" }
-            ));
-            Ok(())
+            let audio = if r.with_audio { ", with audio" } else { "" };
+            let details = format!(" ({} frames at {} fps{audio})", r.frames, r.fps);
+            wrote(&output, details)
         }
         Command::Export {
-            pack,
-            phones,
-            opts,
-            motion,
+            played,
             fps,
             output,
         } => {
-            let fps = timeline::check_fps(fps)?;
-            let clock = opts.play(&motion, &pack, &phones, quiet, |l, stream| {
+            let (clock, fps) = played.play(fps, quiet, |l, stream, fps| {
                 let clock = Clock::checked(l.phones.end(), fps)?;
                 cmd::export::run(l, stream, clock, &output)?;
-                Ok(clock)
+                Ok((clock, fps))
             })?;
-            say(format!(
-                "wrote {} ({} keyframes at {} fps)",
-                output.display(),
-                clock.count,
-                fps
-            ));
-            Ok(())
+            wrote(
+                &output,
+                format!(" ({} keyframes at {fps} fps)", clock.count),
+            )
         }
         Command::Plot {
-            pack,
-            phones,
-            opts,
-            motion,
+            played,
             fps,
             output,
         } => {
-            let fps = timeline::check_fps(fps)?;
-            opts.play(&motion, &pack, &phones, quiet, |l, stream| {
+            played.play(fps, quiet, |l, stream, fps| {
                 cmd::plot::run(l, stream, Clock::checked(l.phones.end(), fps)?, &output)
             })?;
-            say(format!("wrote {}", output.display()));
-            Ok(())
+            wrote(&output, String::new())
         }
         Command::Curves {
-            phones,
-            opts,
-            motion,
+            speech,
             rig,
             pack,
             fps,
@@ -615,7 +529,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let fps = timeline::check_fps(fps)?;
             let args = cmd::curves::CurvesArgs {
-                interp: motion.interp.into(),
+                interp: speech.interp(),
                 rig: match rig {
                     RigArg::Arkit => Rig::Arkit,
                     RigArg::Oculus => Rig::Oculus,
@@ -624,7 +538,7 @@ fn run(cli: Cli) -> Result<()> {
                 },
                 pack,
                 fps,
-                audio: phones.audio.clone(),
+                audio: speech.audio(),
                 extended: Extended::parse(&extended_shapes).map_err(Error::bare)?,
                 oculus_names: match oculus_names {
                     OculusNamesArg::Ovr => cmd::curves::OculusNames::Ovr,
@@ -632,15 +546,12 @@ fn run(cli: Cli) -> Result<()> {
                 },
                 quiet,
             };
-            let n = cmd::curves::run(&opts.to_args(phones.source()?), &args, &output)?;
-            say(format!("wrote {} ({n} lines)", output.display()));
-            Ok(())
+            let n = cmd::curves::run(&speech.args()?, &args, &output)?;
+            wrote(&output, format!(" ({n} lines)"))
         }
         Command::Retarget {
             avatar,
-            phones,
-            opts,
-            motion,
+            speech,
             fps,
             fit,
             rig,
@@ -671,8 +582,8 @@ fn run(cli: Cli) -> Result<()> {
                 None => None,
             };
             let args = cmd::retarget::RetargetArgs {
-                interp: motion.interp.into(),
-                audio: phones.audio.clone(),
+                interp: speech.interp(),
+                audio: speech.audio(),
                 fps,
                 fit,
                 drive: rig.map(|r| match r {
@@ -688,14 +599,15 @@ fn run(cli: Cli) -> Result<()> {
                 report,
                 quiet,
             };
-            let s = cmd::retarget::run(&avatar, &opts.to_args(phones.source()?), &args, &output)?;
-            say(format!(
-                "wrote {} ({} keyframes at {fps} fps of its {} shapes)",
-                output.display(),
-                s.frames,
-                s.drive.name()
-            ));
-            Ok(())
+            let s = cmd::retarget::run(&avatar, &speech.args()?, &args, &output)?;
+            let shapes = s.drive.name();
+            wrote(
+                &output,
+                format!(
+                    " ({} keyframes at {fps} fps of its {shapes} shapes)",
+                    s.frames
+                ),
+            )
         }
         Command::Say {
             text,
@@ -731,14 +643,11 @@ fn run(cli: Cli) -> Result<()> {
                 quiet,
             };
             let s = cmd::say::run(&args, &output)?;
-            say(format!(
-                "wrote {} ({:.2} s, {} words, {} phonemes)",
-                output.display(),
-                s.duration_s,
-                s.words,
-                s.phonemes
-            ));
-            Ok(())
+            let details = format!(
+                " ({:.2} s, {} words, {} phonemes)",
+                s.duration_s, s.words, s.phonemes
+            );
+            wrote(&output, details)
         }
         Command::Align {
             audio,
@@ -749,45 +658,27 @@ fn run(cli: Cli) -> Result<()> {
             output,
         } => {
             let name = speech::source::choose_voice(voice.as_deref(), lang.as_deref())?;
-            let a = cmd::align::run(
-                &audio,
-                &text_arg(text, text_file),
-                &AlignSpec::new(&name),
-                &output,
-                quiet,
-            )?;
-            say(format!(
-                "wrote {} ({} words, {} phonemes, confidence {:.2})",
-                output.display(),
-                a.alignment.words.len(),
-                a.alignment.phonemes.len(),
-                a.alignment.confidence
-            ));
-            Ok(())
+            let text = text_arg(text, text_file);
+            let a = cmd::align::run(&audio, &text, &AlignSpec::new(&name), &output, quiet)?;
+            let a = &a.alignment;
+            let details = format!(
+                " ({} words, {} phonemes, confidence {:.2})",
+                a.words.len(),
+                a.phonemes.len(),
+                a.confidence
+            );
+            wrote(&output, details)
         }
-        Command::Serve {
-            pack,
-            port,
-            audio,
-            phones,
-            web,
-            wasm,
-        } => visema_play::serve::run(
-            &visema_play::serve::ServeArgs {
-                pack,
-                audio,
-                phones,
-                web,
-                wasm,
-                port,
-            },
-            quiet,
-        ),
+        Command::Serve { args } => {
+            visema_play::serve::run(&args, quiet)?;
+            None
+        }
         Command::Inspect { pack, output } => {
             let text = cmd::inspect::run(&pack)?;
-            cmd::emit(output.as_deref(), text.as_bytes())
+            cmd::emit(output.as_deref(), text.as_bytes())?;
+            None
         }
-    }
+    })
 }
 
 /// `TEXT` or `--text-file F` (clap makes sure one is given).
@@ -822,8 +713,18 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+    let command = cli.command.unwrap_or(Command::Demo {
+        out: PathBuf::from("out"),
+        fps: 25.0,
+        size: (480, 480),
+    });
+    match run(command, cli.quiet) {
+        Ok(summary) => {
+            if let Some(line) = summary.filter(|_| !cli.quiet) {
+                eprintln!("{line}");
+            }
+            ExitCode::SUCCESS
+        }
         Err(e) => {
             eprintln!("visema-play: error: {e}");
             ExitCode::FAILURE

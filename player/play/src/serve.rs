@@ -366,20 +366,25 @@ fn respond(
 }
 
 /// The `serve` command's options.
-#[derive(Clone, Debug, Default)]
+#[derive(clap::Args, Clone, Debug, Default)]
 pub struct ServeArgs {
-    /// A head pack to start on (default: the embedded demo head, baked now).
+    /// Head pack to start on (default: the embedded MakeHuman head).
     pub pack: Option<PathBuf>,
-    /// The speech to play (default: the embedded sample).
+    /// Port (0: any free one).
+    #[arg(long, default_value_t = 8765)]
+    pub port: u16,
+    /// Speech to start on (WAVE; default: the embedded sample).
+    #[arg(long)]
     pub audio: Option<PathBuf>,
     /// Its transcription (default: the embedded sample's).
+    #[arg(long)]
     pub phones: Option<PathBuf>,
-    /// The page's directory (default: `web/` of the workspace).
+    /// The page's directory (default: web/ of this workspace).
+    #[arg(long)]
     pub web: Option<PathBuf>,
-    /// Prebuilt wasm modules (default: built with cargo).
+    /// Directory with prebuilt visema.wasm and visema-readers.wasm (default: built with cargo).
+    #[arg(long)]
     pub wasm: Option<PathBuf>,
-    /// The port (0: any free one).
-    pub port: u16,
 }
 
 fn named(path: &Path) -> Result<NamedBytes> {

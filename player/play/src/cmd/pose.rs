@@ -12,24 +12,32 @@ use crate::input;
 use crate::obj;
 use crate::timeline::Buffers;
 
-/// The hand-set pose parameters (`None` = not given = 0).
-#[derive(Clone, Debug, Default)]
+/// The hand-set pose parameters (`None` = not given = 0); also the `pose` command's options.
+#[derive(clap::Args, Clone, Debug, Default)]
 pub struct PoseArgs {
-    /// `--viseme`: a viseme of the language table (`rest` for the rest pose).
+    /// A viseme of the language table (e.g. a, u, p1; rest).
+    #[arg(long)]
     pub viseme: Option<String>,
-    /// `--jaw-deg`, degrees (positive opens).
+    /// Jaw opening, degrees (positive opens).
+    #[arg(long, allow_negative_numbers = true)]
     pub jaw_deg: Option<f32>,
-    /// `--jaw-ty`, mm (head y, forward).
+    /// Jaw translation forward (head y), mm.
+    #[arg(long, allow_negative_numbers = true)]
     pub jaw_ty: Option<f32>,
-    /// `--jaw-tz`, mm (head z, up).
+    /// Jaw translation up (head z), mm.
+    #[arg(long, allow_negative_numbers = true)]
     pub jaw_tz: Option<f32>,
-    /// `--upper X,Y,Z`, mm.
+    /// Upper-lip offset X,Y,Z (mm, head frame).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
     pub upper: Option<[f32; 3]>,
-    /// `--lower X,Y,Z`, mm.
+    /// Lower-lip offset X,Y,Z (mm, head frame, before the jaw).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
     pub lower: Option<[f32; 3]>,
-    /// `--corner X,Y,Z`, mm.
+    /// Right-corner offset X,Y,Z (mm, head frame; mirrored on the left).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_vec3)]
     pub corner: Option<[f32; 3]>,
-    /// `--lang` for `--viseme`.
+    /// Language table for --viseme.
+    #[arg(long)]
     pub lang: Option<String>,
 }
 
