@@ -36,6 +36,8 @@
 //! the rest aperture (0 for lips that touch at rest), so `mouthClose = jawOpen`, and
 //! `mouthPress` adds the pressure of a closure.
 
+use std::ops::Range;
+
 use super::names::{ARKIT, arkit_index};
 use super::{Sample, unit};
 
@@ -63,28 +65,33 @@ pub const DIMPLE_FULL_MM: f32 = 4.0;
 /// `mouthPress` at a full closure.
 pub const PRESS: f32 = 0.5;
 
-/// The ARKit shapes this mapping can make non-zero (the rest are always 0).
-pub const DRIVEN: [&str; 19] = [
-    "jawOpen",
-    "mouthClose",
-    "mouthFunnel",
-    "mouthPucker",
-    "mouthSmileLeft",
-    "mouthSmileRight",
-    "mouthFrownLeft",
-    "mouthFrownRight",
-    "mouthDimpleLeft",
-    "mouthDimpleRight",
-    "mouthStretchLeft",
-    "mouthStretchRight",
-    "mouthRollLower",
-    "mouthPressLeft",
-    "mouthPressRight",
-    "mouthLowerDownLeft",
-    "mouthLowerDownRight",
-    "mouthUpperUpLeft",
-    "mouthUpperUpRight",
-];
+/// The ARKit shapes this mapping can make non-zero (the rest are always 0), in [`ARKIT`]
+/// order: `jawOpen` to `mouthPucker`, `mouthSmileLeft` to `mouthRollLower`, and
+/// `mouthPressLeft` to `mouthUpperUpRight` (`mouthLeft`, `mouthRight`, `mouthRollUpper` and
+/// the shrugs stay 0).
+pub const DRIVEN: [&str; 19] = select(&ARKIT, [17..21, 23..32, 35..41]);
+
+/// The names of `all` in `ranges` (indices into `all`), in order: a sub-list written by where
+/// it stands in the full list rather than by copying its names.
+const fn select<const N: usize>(
+    all: &[&'static str],
+    ranges: [Range<usize>; 3],
+) -> [&'static str; N] {
+    let mut out = [""; N];
+    let (mut n, mut r) = (0, 0);
+    while r < ranges.len() {
+        let mut i = ranges[r].start;
+        while i < ranges[r].end {
+            out[n] = all[i];
+            n += 1;
+            i += 1;
+        }
+        r += 1;
+    }
+    // The ranges must fill the list exactly (a compile error otherwise: this is const).
+    assert!(n == N, "the ranges do not cover the list");
+    out
+}
 
 /// The 52 weights (in [`ARKIT`] order) for one sample.
 pub fn weights(s: &Sample) -> [f32; 52] {
