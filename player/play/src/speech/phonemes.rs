@@ -136,43 +136,41 @@ mod tests {
 
     /// The sound phonemes of espeak-ng 1.51's tables, read from its `phontab` (the `pt` table
     /// with `base2`, `base1`; `en-us` with `en`, `base1`), stress marks and virtual phonemes left
-    /// out. The feature tests compare these lists with the installed library's tables.
-    pub(crate) const PT_TABLE: &[&str] = &[
+    /// out. Both tables start with the same phonemes in the same order (`BASE1`, inherited from
+    /// `base1`); `PT_OWN` and `EN_US_OWN` are what follows in each.
+    const BASE1: &[&str] = &[
         "_", "_:", "_!", "@", "@-", "||", "*", "1", "#X1", "?", "_^_", "_X1", "_|", "_::", "t#",
         "_;_", "r", "a", "e", "i", ";", "o", "u", "m-", "n-", "N-", "r-", "l-", "r/", "t", "p",
         "k", "n", "R", "R2", "R3", "r\"", "l", "l/", "j", "w", "l/2", "l/3", "l^", "l.", "L/", "L",
         "h", "m", "n.", "n^", "N", "**", "r.", "b", "d", "d[", "t[", "dZ", "tS", "dZ;", "tS;", "J",
         "c", "g", "B", "f", "v", "v#", "D", "T", "z", "s", "Z", "S", "z.", "s.", "z;", "s;", "Z;",
-        "S;", "J^", "C", "Q", "x", "Q^", "Q\"", "q", "l#", "X", "a/", "E", "O", "U", "y", "Y",
-        "aU", "eU", "iU", "aI", "eI", "EI", "oI", "uI", "w2", "ts", "I", "e~", "i~", "o~", "u~",
-        "&~", "&U~", "oI~", "&", "&/", "A", "i/", "OI", "EU", "s#",
+        "S;", "J^", "C", "Q", "x", "Q^", "Q\"", "q", "l#", "X",
     ];
-    pub(crate) const EN_US_TABLE: &[&str] = &[
-        "_", "_:", "_!", "@", "@-", "||", "*", "1", "#X1", "?", "_^_", "_X1", "_|", "_::", "t#",
-        "_;_", "r", "a", "e", "i", ";", "o", "u", "m-", "n-", "N-", "r-", "l-", "r/", "t", "p",
-        "k", "n", "R", "R2", "R3", "r\"", "l", "l/", "j", "w", "l/2", "l/3", "l^", "l.", "L/", "L",
-        "h", "m", "n.", "n^", "N", "**", "r.", "b", "d", "d[", "t[", "dZ", "tS", "dZ;", "tS;", "J",
-        "c", "g", "B", "f", "v", "v#", "D", "T", "z", "s", "Z", "S", "z.", "s.", "z;", "s;", "Z;",
-        "S;", "J^", "C", "Q", "x", "Q^", "Q\"", "q", "l#", "X", "t2", "d#", "z#", "3", "z/2", "I2",
-        "w#", "@2", "@5", "U", "@L", "a#", "a2", "aa", "A:", "E", "E#", "E2", "I", "I#", "I2#",
-        "0", "0#", "02", "O2", "V", "A@", "A#", "3:", "i:", "O:", "O", "O@", "o@", "u:", "aU",
-        "oU", "oU#", "aI", "eI", "OI", "e@", "i@", "i@3", "U@", "aI@", "aI3", "aU@", "IR", "VR",
-        "o:", "A~", "O~", "e:", "e#", "a#2", "@#",
+    const PT_OWN: &[&str] = &[
+        "a/", "E", "O", "U", "y", "Y", "aU", "eU", "iU", "aI", "eI", "EI", "oI", "uI", "w2", "ts",
+        "I", "e~", "i~", "o~", "u~", "&~", "&U~", "oI~", "&", "&/", "A", "i/", "OI", "EU", "s#",
+    ];
+    const EN_US_OWN: &[&str] = &[
+        "t2", "d#", "z#", "3", "z/2", "I2", "w#", "@2", "@5", "U", "@L", "a#", "a2", "aa", "A:",
+        "E", "E#", "E2", "I", "I#", "I2#", "0", "0#", "02", "O2", "V", "A@", "A#", "3:", "i:",
+        "O:", "O", "O@", "o@", "u:", "aU", "oU", "oU#", "aI", "eI", "OI", "e@", "i@", "i@3", "U@",
+        "aI@", "aI3", "aU@", "IR", "VR", "o:", "A~", "O~", "e:", "e#", "a#2", "@#",
     ];
 
     #[test]
     fn every_phoneme_of_both_tables_maps() {
-        for (table, d) in [
-            (PT_TABLE, Dialect::Portuguese),
-            (EN_US_TABLE, Dialect::EnglishUs),
+        for (own, d) in [
+            (PT_OWN, Dialect::Portuguese),
+            (EN_US_OWN, Dialect::EnglishUs),
         ] {
+            let table: Vec<&str> = BASE1.iter().chain(own).copied().collect();
             let missing: Vec<&str> = table
                 .iter()
                 .copied()
                 .filter(|m| canonical(m, d).is_none())
                 .collect();
             assert!(missing.is_empty(), "{d:?}: unmapped {missing:?}");
-            for m in table {
+            for m in &table {
                 for p in canonical(m, d).unwrap_or_default() {
                     assert!(phone::is_canonical(p), "{d:?} {m} -> {p} is not canonical");
                 }
