@@ -22,6 +22,7 @@ use visema_player::{Interp, Player, Stream, StreamOptions};
 use crate::atomic;
 use crate::error::{Error, Result};
 use crate::input::{self, Phones, TranscriptOptions};
+use crate::measure::Gauges;
 use crate::speech::source::{self, PhoneSource};
 use crate::timeline;
 
@@ -73,6 +74,19 @@ impl Loaded {
     pub fn stream(&self, strict: bool, interp: Interp, quiet: bool) -> Result<Stream> {
         let options = StreamOptions { strict, interp };
         timeline::stream(&self.player, &self.phones, options, quiet)
+    }
+
+    /// The gauges that measure the mouth on the deformed mesh; an error naming the pack when
+    /// its rig's lip or corner vertices are not in the mesh.
+    pub fn gauges(&self) -> Result<Gauges> {
+        Gauges::new(&self.pack).ok_or_else(|| {
+            Error::at(
+                &self.pack_path,
+                crate::error::Cause::Usage(
+                    "the rig's lip or corner vertices are outside the mesh".into(),
+                ),
+            )
+        })
     }
 }
 

@@ -7,7 +7,6 @@ use visema_player::Stream;
 
 use super::{Loaded, emit, extension};
 use crate::error::{Error, Result};
-use crate::measure::Gauges;
 use crate::output::png;
 use crate::plot::{Curve, Interval, Panel, PlotData, raster, svg};
 use crate::timeline::{self, Buffers, Clock};
@@ -20,14 +19,7 @@ const PURPLE: [u8; 3] = [140, 60, 170];
 
 /// The plot's data for `stream` sampled on `clock`.
 pub fn data(l: &Loaded, stream: &Stream, clock: Clock, title: &str) -> Result<PlotData> {
-    let gauges = Gauges::new(&l.pack).ok_or_else(|| {
-        Error::at(
-            &l.pack_path,
-            crate::error::Cause::Usage(
-                "the rig's lip or corner vertices are outside the mesh".into(),
-            ),
-        )
-    })?;
+    let gauges = l.gauges()?;
     let mut buf = Buffers::rest(&l.pack);
     let n = clock.count;
     let mut fid: Vec<Vec<Vec<f32>>> = (0..4)

@@ -9,8 +9,7 @@ use visema_formats::lang::REST;
 use visema_player::Stream;
 
 use super::{Loaded, fixed};
-use crate::error::{Error, Result};
-use crate::measure::Gauges;
+use crate::error::Result;
 use crate::timeline::{self, Buffers, Clock};
 
 /// The CSV header, exactly.
@@ -28,14 +27,7 @@ fn cell(s: &str) -> String {
 /// The trace of `stream` on `clock` as CSV text (header + one row per frame). Times have 6
 /// decimals, angles and millimetres 4. Cost: one deformation per frame.
 pub fn csv(l: &Loaded, stream: &Stream, clock: Clock) -> Result<String> {
-    let gauges = Gauges::new(&l.pack).ok_or_else(|| {
-        Error::at(
-            &l.pack_path,
-            crate::error::Cause::Usage(
-                "the rig's lip or corner vertices are outside the mesh".into(),
-            ),
-        )
-    })?;
+    let gauges = l.gauges()?;
     let mut buf = Buffers::rest(&l.pack);
     let mut out = String::with_capacity(200 * (clock.count + 1));
     out.push_str(HEADER);
