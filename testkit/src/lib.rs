@@ -33,7 +33,7 @@
 //! The programs the tests drive through the repository's own scripts have their runners here,
 //! so that each is found, run and reported missing in one way: [`khronos_validator`] (Node and
 //! the npm `gltf-validator`) and [`blender_report`]. Others are probed with [`tool`] and
-//! [`rustup_target`].
+//! [`rustup_target`]. A step a test needs to succeed is run with [`checked_output`].
 
 use std::fmt;
 use std::io::Write;
@@ -122,6 +122,43 @@ pub fn scratch(name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&d);
     std::fs::create_dir_all(&d).unwrap_or_else(|e| panic!("{}: {e}", d.display()));
     d
+}
+
+/// The names of the entries of `dir`, sorted: for "nothing was left behind" checks.
+///
+/// # Panics
+/// When the directory cannot be read.
+pub fn file_names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| {
+            let e = e.unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+            e.file_name().to_string_lossy().into_owned()
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+/// Runs `cmd` to its end and returns what it printed, for a step the test needs to succeed
+/// (building, compiling, a script that runs the check).
+///
+/// # Panics
+/// When it cannot start, or exits unsuccessfully: the message names `what` and the command
+/// and shows its exit status, standard error and standard output.
+#[track_caller]
+pub fn checked_output(what: &str, cmd: &mut Command) -> std::process::Output {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{what}: cannot run {cmd:?}: {e}"));
+    assert!(
+        out.status.success(),
+        "{what} failed ({}): {cmd:?}\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout)
+    );
+    out
 }
 
 /// A small deterministic pseudo-random sequence (SplitMix64) for mutation loops and random
