@@ -7,29 +7,15 @@ mod common;
 use std::path::Path;
 
 use common::*;
+use visema_testkit::file_names as entries;
 
 const TRACE_HEADER: &str = "time_s,phone,viseme,jaw_deg,jaw_ty_mm,jaw_tz_mm,p1_x_mm,p1_y_mm,p1_z_mm,p2_x_mm,p2_y_mm,p2_z_mm,p3_x_mm,p3_y_mm,p3_z_mm,p4_x_mm,p4_y_mm,p4_z_mm,aperture_mm,aperture_min_mm,width_mm,protrusion_mm";
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// Every entry of a directory, for "nothing was left behind" checks.
-fn entries(d: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(d)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
 
 #[test]
 fn visemes_lists_every_interval_contiguously() {
     let d = scratch("visemes");
     let tg = textgrid(&d);
-    let o = run(&d, &["visemes", s(&tg)]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run_ok(&d, &["visemes", s(&tg)]);
     let text = stdout(&o);
     let mut lines = text.lines();
     assert_eq!(
@@ -64,8 +50,7 @@ fn visemes_lists_every_interval_contiguously() {
     // English through ARPAbet and the en-US table.
     let lab = d.join("hello.lab");
     std::fs::write(&lab, "0 1000000 sil\n1000000 2000000 HH\n2000000 3500000 AH0\n3500000 4500000 L\n4500000 6500000 OW1\n6500000 8000000 sil\n").unwrap();
-    let o = run(&d, &["visemes", s(&lab), "--lang", "en-US"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run_ok(&d, &["visemes", s(&lab), "--lang", "en-US"]);
     assert!(stdout(&o).lines().count() >= 6, "{}", stdout(&o));
 }
 
@@ -75,8 +60,7 @@ fn trace_has_the_exact_header_and_one_row_per_frame() {
     let pack = sphere_pack(&d);
     let tg = textgrid(&d);
     for (fps, frames) in [("25", 25), ("30", 30), ("60", 60)] {
-        let o = run(&d, &["trace", s(&pack), s(&tg), "--fps", fps]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        let o = run_ok(&d, &["trace", s(&pack), s(&tg), "--fps", fps]);
         let text = stdout(&o);
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(lines[0], TRACE_HEADER);
@@ -103,11 +87,10 @@ fn trace_has_the_exact_header_and_one_row_per_frame() {
     assert!(at(25, "jaw_deg") > 3.0 && at(25, "aperture_mm") > at(12, "aperture_mm") + 3.0);
     // Written to a file atomically with -o, same bytes as stdout.
     let out = d.join("t.csv");
-    let o2 = run(
+    run_ok(
         &d,
         &["trace", s(&pack), s(&tg), "--fps", "100", "-o", s(&out)],
     );
-    assert!(o2.status.success());
     assert_eq!(std::fs::read_to_string(&out).unwrap(), text);
 }
 
@@ -125,8 +108,7 @@ fn trace_interp_chooses_the_trajectories() {
         if let Some(i) = interp {
             args.extend(["--interp", i]);
         }
-        let o = run(&d, &args);
-        assert!(o.status.success(), "{}", stderr(&o));
+        let o = run_ok(&d, &args);
         let text = stdout(&o);
         let ap: Vec<f64> = text
             .lines()
@@ -161,8 +143,7 @@ fn trace_follows_the_audio_clock_and_warns_on_a_length_mismatch() {
     let wav = d.join("a.wav");
     // 1.5 s of silence at 16 kHz: half a second longer than the transcription.
     std::fs::write(&wav, visema_play::wav::pcm16_mono(16000, &vec![0; 24000])).unwrap();
-    let o = run(&d, &["trace", s(&pack), s(&tg), "--audio", s(&wav)]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let o = run_ok(&d, &["trace", s(&pack), s(&tg), "--audio", s(&wav)]);
     assert_eq!(
         stdout(&o).lines().count() - 1,
         38,
@@ -183,6 +164,25 @@ fn trace_follows_the_audio_clock_and_warns_on_a_length_mismatch() {
     );
 }
 
+/// Renders the pack speaking the transcription at 64x48 pixels and `fps` into `out` (a
+/// directory of PNGs or a .gif); the test fails unless it succeeds.
+fn render_64x48(d: &Path, pack: &Path, tg: &Path, fps: &str, out: &Path) {
+    run_ok(
+        d,
+        &[
+            "render",
+            s(pack),
+            s(tg),
+            "--size",
+            "64x48",
+            "--fps",
+            fps,
+            "-o",
+            s(out),
+        ],
+    );
+}
+
 #[test]
 fn renders_are_deterministic_and_decode() {
     let d = scratch("render");
@@ -191,21 +191,7 @@ fn renders_are_deterministic_and_decode() {
     let a = d.join("a");
     let b = d.join("b");
     for dir in [&a, &b] {
-        let o = run(
-            &d,
-            &[
-                "render",
-                s(&pack),
-                s(&tg),
-                "--size",
-                "64x48",
-                "--fps",
-                "10",
-                "-o",
-                s(dir),
-            ],
-        );
-        assert!(o.status.success(), "{}", stderr(&o));
+        render_64x48(&d, &pack, &tg, "10", dir);
     }
     let names = entries(&a);
     assert_eq!(names.len(), 10);
@@ -228,39 +214,11 @@ fn renders_are_deterministic_and_decode() {
     let r = dec.read_info().unwrap();
     assert_eq!((r.info().width, r.info().height), (64, 48));
     // Rendering again into the same directory replaces our frames.
-    let o = run(
-        &d,
-        &[
-            "render",
-            s(&pack),
-            s(&tg),
-            "--size",
-            "64x48",
-            "--fps",
-            "5",
-            "-o",
-            s(&a),
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    render_64x48(&d, &pack, &tg, "5", &a);
     assert_eq!(entries(&a).len(), 5);
     // A GIF with one frame per tick of the clock.
     let gif = d.join("a.gif");
-    let o = run(
-        &d,
-        &[
-            "render",
-            s(&pack),
-            s(&tg),
-            "--size",
-            "64x48",
-            "--fps",
-            "20",
-            "-o",
-            s(&gif),
-        ],
-    );
-    assert!(o.status.success(), "{}", stderr(&o));
+    render_64x48(&d, &pack, &tg, "20", &gif);
     let mut opts = gif::DecodeOptions::new();
     opts.set_color_output(gif::ColorOutput::RGBA);
     let mut dec = opts.read_info(std::fs::File::open(&gif).unwrap()).unwrap();
@@ -293,7 +251,7 @@ fn mp4_has_video_and_audio_when_ffmpeg_is_installed() {
         .collect();
     std::fs::write(&wav, visema_play::wav::pcm16_mono(16000, &tone)).unwrap();
     let mp4 = d.join("a.mp4");
-    let o = run(
+    run_ok(
         &d,
         &[
             "render",
@@ -307,7 +265,6 @@ fn mp4_has_video_and_audio_when_ffmpeg_is_installed() {
             s(&mp4),
         ],
     );
-    assert!(o.status.success(), "{}", stderr(&o));
     let probe = std::process::Command::new("ffprobe")
         .args([
             "-v",
@@ -359,7 +316,7 @@ fn pose_writes_the_mesh_in_its_own_frame() {
         }
     }
     let open = d.join("open.obj");
-    let o = run(
+    run_ok(
         &d,
         &[
             "pose",
@@ -372,7 +329,6 @@ fn pose_writes_the_mesh_in_its_own_frame() {
             s(&open),
         ],
     );
-    assert!(o.status.success(), "{}", stderr(&o));
     let w = read_v(&open);
     let moved = v
         .iter()
@@ -381,11 +337,10 @@ fn pose_writes_the_mesh_in_its_own_frame() {
         .count();
     assert!(moved > 100, "{moved}");
     let vis = d.join("u.glb");
-    let o = run(&d, &["pose", s(&pack_path), "--viseme", "u", "-o", s(&vis)]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run_ok(&d, &["pose", s(&pack_path), "--viseme", "u", "-o", s(&vis)]);
     assert_eq!(&std::fs::read(&vis).unwrap()[..4], b"glTF");
     // Mixed or unknown requests are one-line errors.
-    let o = run(
+    run_err(
         &d,
         &[
             "pose",
@@ -397,11 +352,6 @@ fn pose_writes_the_mesh_in_its_own_frame() {
             "-o",
             s(&open),
         ],
-    );
-    assert!(
-        !o.status.success() && stderr(&o).lines().count() == 1,
-        "{}",
-        stderr(&o)
     );
     let o = run(
         &d,
@@ -419,8 +369,7 @@ fn pose_writes_the_mesh_in_its_own_frame() {
 fn inspect_summarises_and_a_corrupt_pack_is_a_one_line_error() {
     let d = scratch("inspect");
     let pack = sphere_pack(&d);
-    let o = run(&d, &["inspect", s(&pack)]);
-    assert!(o.status.success());
+    let o = run_ok(&d, &["inspect", s(&pack)]);
     let j: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     let n = visema_play::testmesh::sphere_head(32).mesh.positions.len();
     assert_eq!(j["mesh"]["vertices"].as_u64(), Some(n as u64));
@@ -452,10 +401,7 @@ fn bad_inputs_are_one_line_errors_and_leave_no_output() {
     let out = d.join("frames");
     let before = entries(&d);
     let check = |args: &[&str], needle: &str| {
-        let o = run(&d, args);
-        let e = stderr(&o);
-        assert!(!o.status.success(), "{args:?} succeeded");
-        assert_eq!(e.trim_end().lines().count(), 1, "{args:?}: {e}");
+        let e = run_err(&d, args);
         assert!(e.contains(needle), "{args:?}: {e}");
     };
     check(
@@ -532,8 +478,7 @@ fn plot_and_export_write_files_that_decode() {
     let pack = sphere_pack(&d);
     let tg = textgrid(&d);
     let png_out = d.join("p.png");
-    let o = run(&d, &["plot", s(&pack), s(&tg), "-o", s(&png_out)]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run_ok(&d, &["plot", s(&pack), s(&tg), "-o", s(&png_out)]);
     let dec = png::Decoder::new(std::io::BufReader::new(
         std::fs::File::open(&png_out).unwrap(),
     ));
@@ -547,8 +492,7 @@ fn plot_and_export_write_files_that_decode() {
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<?xml") && text.contains(">ʃ</text>") && text.contains("P4 chin"));
     let glb = d.join("e.glb");
-    let o = run(&d, &["export", s(&pack), s(&tg), "-o", s(&glb)]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run_ok(&d, &["export", s(&pack), s(&tg), "-o", s(&glb)]);
     let (doc, _, _) = gltf::import(&glb).unwrap();
     assert_eq!(doc.animations().count(), 1);
     let names = doc
@@ -605,8 +549,7 @@ fn item_chooses_the_entry_of_an_htk_master_label_file() {
     );
     // --item by stem, and by a file name that has the stem.
     for item in ["two", "audio/two.wav"] {
-        let o = run(&d, &["visemes", s(&mlf), "--item", item, "--lang", "pt-BR"]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        let o = run_ok(&d, &["visemes", s(&mlf), "--item", item, "--lang", "pt-BR"]);
         let phones: Vec<String> = stdout(&o)
             .lines()
             .skip(1)

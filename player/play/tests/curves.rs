@@ -8,16 +8,12 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use avatar_support::*;
-use common::{run, scratch, stderr};
+use common::{run, run_err, run_ok, s, scratch, stderr};
 use visema_play::cmd::PhoneArgs;
 use visema_play::cmd::load_head;
 use visema_play::curves::names::{ARKIT, OCULUS};
 use visema_play::curves::{arkit, rhubarb, table, talkinghead};
 use visema_play::input::TranscriptOptions;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 // ---- the documented examples ----
 
@@ -143,8 +139,7 @@ fn curves(dir: &Path, rig: &str, file: &str, extra: &[&str]) -> PathBuf {
         s(&out),
     ];
     args.extend_from_slice(extra);
-    let o = run(dir, &args);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run_ok(dir, &args);
     out
 }
 
@@ -355,10 +350,8 @@ fn wrong_outputs_and_options_are_refused() {
         ("talkinghead", "t.csv", "written as .json"),
     ] {
         let out = d.join(file);
-        let o = run(&d, &["curves", s(&tg), "--rig", rig, "-o", s(&out)]);
-        assert!(!o.status.success());
-        assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
-        assert!(stderr(&o).contains(expect), "{}", stderr(&o));
+        let e = run_err(&d, &["curves", s(&tg), "--rig", rig, "-o", s(&out)]);
+        assert!(e.contains(expect), "{e}");
         assert!(!out.exists());
     }
     let out = d.join("r.tsv");

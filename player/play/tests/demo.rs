@@ -8,8 +8,7 @@ use common::*;
 #[test]
 fn demo_writes_video_trace_plot_preview_and_pack() {
     let d = scratch("demo");
-    let o = run(&d, &["-q"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    run_ok(&d, &["-q"]);
     let out = d.join("out");
     let has = |n: &str| out.join(n).is_file();
     // The video is an mp4 when ffmpeg is installed, else a gif (the command says so).
@@ -20,14 +19,9 @@ fn demo_writes_video_trace_plot_preview_and_pack() {
         ),
         Err(_) => assert!(has("speech.gif") && !has("speech.mp4"), "no ffmpeg: a gif"),
     }
-    for n in [
-        "trace.csv",
-        "plot.png",
-        "plot.svg",
-        "bake-preview.png",
-        "head.vpk",
-        "speech.glb",
-    ] {
+    // Every other file the command lists (the video is one of the two above).
+    let listed = visema_play::cmd::demo::FILES.iter();
+    for n in listed.filter(|n| !matches!(**n, "speech.mp4" | "speech.gif")) {
         assert!(has(n), "{n} missing");
     }
     // The trace covers the sample's audio on the 25 fps clock.
@@ -37,7 +31,7 @@ fn demo_writes_video_trace_plot_preview_and_pack() {
     assert_eq!(trace.lines().count() - 1, frames);
     // The pack is a valid pack, the same on another run (a smaller, faster video there).
     let again = d.join("again");
-    let o = run(
+    run_ok(
         &d,
         &[
             "-q",
@@ -48,7 +42,6 @@ fn demo_writes_video_trace_plot_preview_and_pack() {
             "64x64",
         ],
     );
-    assert!(o.status.success(), "{}", stderr(&o));
     assert_eq!(
         std::fs::read(out.join("head.vpk")).unwrap(),
         std::fs::read(again.join("head.vpk")).unwrap()

@@ -21,7 +21,7 @@ fn check(dir: &Path, pack: &HeadPack, phones: &Path, fps: f64) {
     // The decoded pack is what the binary and the player see.
     let pack = pack::read(&std::fs::read(&pack_path).unwrap()).unwrap();
     let out = dir.join("anim.glb");
-    let o = run(
+    run_ok(
         dir,
         &[
             "export",
@@ -33,7 +33,6 @@ fn check(dir: &Path, pack: &HeadPack, phones: &Path, fps: f64) {
             out.to_str().unwrap(),
         ],
     );
-    assert!(o.status.success(), "{}", stderr(&o));
     let bytes = std::fs::read(&out).unwrap();
 
     let player = Player::from_pack(&pack).unwrap();

@@ -27,7 +27,7 @@ fn exported(name: &str) -> (PathBuf, PathBuf, PathBuf, PathBuf) {
     let p = sphere_pack(&d);
     let tg = textgrid(&d);
     let glb = d.join("anim.glb");
-    let o = run(
+    run_ok(
         &d,
         &[
             "export",
@@ -39,7 +39,6 @@ fn exported(name: &str) -> (PathBuf, PathBuf, PathBuf, PathBuf) {
             glb.to_str().unwrap(),
         ],
     );
-    assert!(o.status.success(), "{}", stderr(&o));
     (d, p, glb, tg)
 }
 
@@ -88,12 +87,7 @@ fn blender_imports_the_animation_and_agrees_with_the_player() {
     }
     // Blender's evaluation of the animated mesh against the player, as point sets (the
     // importer may reorder vertices): every point within 1e-4 of the head's size of the other set.
-    let got: Vec<[f32; 3]> = r["evaluated"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| std::array::from_fn(|k| p[k].as_f64().unwrap() as f32))
-        .collect();
+    let got = blender_points(&r);
     let pack = pack::read(&std::fs::read(&pack_path).unwrap()).unwrap();
     let player = Player::from_pack(&pack).unwrap();
     let ph = input::read_phones(&tg, &TranscriptOptions::default(), true).unwrap();

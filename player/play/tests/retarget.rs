@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use avatar_support::*;
-use common::{run, scratch, stderr};
+use common::{blender_points, run, s, scratch, stderr};
 use serde_json::{Value, json};
 use visema_io::glb::{frame_glb, split_glb};
 use visema_play::curves::names::ARKIT;
@@ -19,10 +19,6 @@ use visema_play::retarget::Mapping;
 use visema_play::retarget::avatar::Avatar;
 use visema_play::retarget::fit::{self, Baked, FitOptions};
 use visema_testkit::{blender_report, khronos_validator, require};
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 /// Runs `retarget AVATAR PHONES --audio WAV -o OUT [extra]` in `dir`.
 fn retarget(dir: &Path, avatar: &Path, extra: &[&str]) -> (Output, PathBuf) {
@@ -655,12 +651,7 @@ fn blender_imports_the_shape_keys_and_their_action() {
         "{action} (last key {last} s)"
     );
     // Blender's evaluation of the body against ours (same vertex order: no seams to split).
-    let got: Vec<[f32; 3]> = r["evaluated"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|p| std::array::from_fn(|k| p[k].as_f64().unwrap() as f32))
-        .collect();
+    let got = blender_points(&r);
     let a = Avatar::read(&makehuman()).unwrap();
     let prims = a.primitives(true).unwrap();
     let (times, kk) = &animation(&bytes)["body"];

@@ -6,13 +6,7 @@
 
 mod common;
 
-use std::path::Path;
-
 use common::*;
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 #[cfg(not(feature = "espeak"))]
 #[test]
@@ -35,10 +29,7 @@ fn without_the_feature_the_commands_say_how_to_enable_it() {
             "out.gif",
         ],
     ] {
-        let o = run(&d, &args);
-        assert!(!o.status.success(), "{args:?}");
-        let e = stderr(&o);
-        assert_eq!(e.lines().count(), 1, "{e}");
+        let e = run_err(&d, &args);
         assert!(e.contains("--features espeak"), "{e}");
     }
     assert!(!d.join("x.TextGrid").exists() && !d.join("y.TextGrid").exists());
@@ -68,15 +59,15 @@ fn the_phone_source_needs_a_transcription_or_audio_with_text() {
             "not both",
         ),
     ] {
-        let o = run(&d, &args);
-        assert!(!o.status.success(), "{args:?}");
-        let e = stderr(&o);
-        assert!(e.contains(want) && e.lines().count() == 1, "{args:?}: {e}");
+        let e = run_err(&d, &args);
+        assert!(e.contains(want), "{args:?}: {e}");
     }
 }
 
 #[cfg(feature = "espeak")]
 mod with_espeak {
+    use std::path::Path;
+
     use super::*;
     use visema_play::speech::{self, Dialect, VoiceSpec, phonemes};
     use visema_testkit::{Missing, require};
@@ -153,7 +144,7 @@ mod with_espeak {
         let json = std::fs::read_to_string(d.join("bolo.json")).unwrap();
         assert!(json.contains("\"label\":\"ɲ\""), "{json}");
         // English: its own reading of the mnemonics (a is æ in "cat").
-        let o = run(
+        run_ok(
             &d,
             &[
                 "say",
@@ -164,7 +155,6 @@ mod with_espeak {
                 "en.TextGrid",
             ],
         );
-        assert!(o.status.success(), "{}", stderr(&o));
         let phones: Vec<String> = tier(&d.join("en.TextGrid"), "phones")
             .into_iter()
             .map(|t| t.2)
@@ -297,7 +287,7 @@ mod with_espeak {
             a.extend(spk);
             assert!(run(&d, &a).status.success());
         }
-        let o = run(
+        run_ok(
             &d,
             &[
                 "align",
@@ -310,7 +300,6 @@ mod with_espeak {
                 "got.TextGrid",
             ],
         );
-        assert!(o.status.success(), "{}", stderr(&o));
         let truth = tier(&d.join("truth.TextGrid"), "phones");
         let got = tier(&d.join("got.TextGrid"), "phones");
         let (t, g): (Vec<_>, Vec<_>) = (
@@ -407,8 +396,7 @@ mod with_espeak {
         let t = ["--audio", "bd.wav", "--text", "Bom dia, tudo bem?"];
         let mut trace = vec!["trace", s(&pack), "-o", "t.csv"];
         trace.extend(t);
-        let o = run(&d, &trace);
-        assert!(o.status.success(), "{}", stderr(&o));
+        run_ok(&d, &trace);
         let csv = std::fs::read_to_string(d.join("t.csv")).unwrap();
         let dur = visema_play::wav::parse(&std::fs::read(d.join("bd.wav")).unwrap())
             .unwrap()

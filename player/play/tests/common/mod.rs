@@ -59,3 +59,38 @@ pub fn stdout(o: &Output) -> String {
 pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
+
+/// Runs the binary with `args` in `dir`; the test fails, with the command's stderr, unless it
+/// succeeds.
+#[track_caller]
+pub fn run_ok(dir: &Path, args: &[&str]) -> Output {
+    let o = run(dir, args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    o
+}
+
+/// Runs the binary with `args` in `dir` expecting an error: the test fails unless it exits
+/// unsuccessfully with exactly one line on stderr, which is returned.
+#[track_caller]
+pub fn run_err(dir: &Path, args: &[&str]) -> String {
+    let o = run(dir, args);
+    let e = stderr(&o);
+    assert!(!o.status.success(), "{args:?} succeeded");
+    assert_eq!(e.lines().count(), 1, "{args:?}: {e}");
+    e
+}
+
+/// A path as a command-line argument.
+pub fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The vertex positions Blender evaluated, from a report of `blender_check.py`.
+pub fn blender_points(report: &serde_json::Value) -> Vec<[f32; 3]> {
+    report["evaluated"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| std::array::from_fn(|k| p[k].as_f64().unwrap() as f32))
+        .collect()
+}
