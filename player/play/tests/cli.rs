@@ -56,9 +56,7 @@ fn visemes_lists_every_interval_contiguously() {
 
 #[test]
 fn trace_has_the_exact_header_and_one_row_per_frame() {
-    let d = scratch("trace");
-    let pack = sphere_pack(&d);
-    let tg = textgrid(&d);
+    let (d, pack, tg) = sphere_and_textgrid("trace");
     for (fps, frames) in [("25", 25), ("30", 30), ("60", 60)] {
         let o = run_ok(&d, &["trace", s(&pack), s(&tg), "--fps", fps]);
         let text = stdout(&o);
@@ -98,9 +96,7 @@ fn trace_has_the_exact_header_and_one_row_per_frame() {
 /// close the lips for the /p/, and an unknown model is a one-line usage error.
 #[test]
 fn trace_interp_chooses_the_trajectories() {
-    let d = scratch("trace-interp");
-    let pack = sphere_pack(&d);
-    let tg = textgrid(&d);
+    let (d, pack, tg) = sphere_and_textgrid("trace-interp");
     let col = |name: &str| TRACE_HEADER.split(',').position(|c| c == name).unwrap();
     let mut traces = Vec::new();
     for interp in [None, Some("damped"), Some("hermite")] {
@@ -137,9 +133,7 @@ fn trace_interp_chooses_the_trajectories() {
 
 #[test]
 fn trace_follows_the_audio_clock_and_warns_on_a_length_mismatch() {
-    let d = scratch("trace-audio");
-    let pack = sphere_pack(&d);
-    let tg = textgrid(&d);
+    let (d, pack, tg) = sphere_and_textgrid("trace-audio");
     let wav = d.join("a.wav");
     // 1.5 s of silence at 16 kHz: half a second longer than the transcription.
     std::fs::write(&wav, visema_play::wav::pcm16_mono(16000, &vec![0; 24000])).unwrap();
@@ -185,9 +179,7 @@ fn render_64x48(d: &Path, pack: &Path, tg: &Path, fps: &str, out: &Path) {
 
 #[test]
 fn renders_are_deterministic_and_decode() {
-    let d = scratch("render");
-    let pack = sphere_pack(&d);
-    let tg = textgrid(&d);
+    let (d, pack, tg) = sphere_and_textgrid("render");
     let a = d.join("a");
     let b = d.join("b");
     for dir in [&a, &b] {
@@ -242,9 +234,7 @@ fn mp4_has_video_and_audio_when_ffmpeg_is_installed() {
         check,
         visema_testkit::tool("ffprobe", &["-version"], "apt-get install ffmpeg")
     );
-    let d = scratch("mp4");
-    let pack = sphere_pack(&d);
-    let tg = textgrid(&d);
+    let (d, pack, tg) = sphere_and_textgrid("mp4");
     let wav = d.join("a.wav");
     let tone: Vec<i16> = (0..16000)
         .map(|i| ((i as f32 * 0.05).sin() * 8000.0) as i16)
@@ -395,9 +385,7 @@ fn inspect_summarises_and_a_corrupt_pack_is_a_one_line_error() {
 
 #[test]
 fn bad_inputs_are_one_line_errors_and_leave_no_output() {
-    let d = scratch("bad");
-    let pack = sphere_pack(&d);
-    let tg = textgrid(&d);
+    let (d, pack, tg) = sphere_and_textgrid("bad");
     let out = d.join("frames");
     let before = entries(&d);
     let check = |args: &[&str], needle: &str| {
@@ -474,9 +462,7 @@ fn bad_inputs_are_one_line_errors_and_leave_no_output() {
 
 #[test]
 fn plot_and_export_write_files_that_decode() {
-    let d = scratch("plot");
-    let pack = sphere_pack(&d);
-    let tg = textgrid(&d);
+    let (d, pack, tg) = sphere_and_textgrid("plot");
     let png_out = d.join("p.png");
     run_ok(&d, &["plot", s(&pack), s(&tg), "-o", s(&png_out)]);
     let dec = png::Decoder::new(std::io::BufReader::new(

@@ -5,7 +5,7 @@
 mod avatar_support;
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use avatar_support::*;
 use common::{run, run_err, run_ok, s, scratch, stderr};
@@ -125,7 +125,8 @@ fn ref_units() -> Vec<Unit> {
     units(&load_head(None, &args, true).unwrap().pack)
 }
 
-fn curves(dir: &Path, rig: &str, file: &str, extra: &[&str]) -> PathBuf {
+/// Runs `curves UTTERANCE --rig RIG --audio WAV -o DIR/FILE [extra]` and returns what it wrote.
+fn curves(dir: &Path, rig: &str, file: &str, extra: &[&str]) -> String {
     let out = dir.join(file);
     let (tg, wav) = (utterance("TextGrid"), utterance("wav"));
     let mut args = vec![
@@ -140,7 +141,7 @@ fn curves(dir: &Path, rig: &str, file: &str, extra: &[&str]) -> PathBuf {
     ];
     args.extend_from_slice(extra);
     run_ok(dir, &args);
-    out
+    std::fs::read_to_string(&out).unwrap()
 }
 
 /// The frame nearest `t` (30 fps).
@@ -151,12 +152,12 @@ fn frame(t: f64) -> usize {
 #[test]
 fn arkit_curves_close_open_and_round_as_the_speech_does() {
     let d = scratch("curves-arkit");
-    let csv = std::fs::read_to_string(curves(&d, "arkit", "a.csv", &[])).unwrap();
+    let csv = curves(&d, "arkit", "a.csv", &[]);
     let c = table::from_csv(&csv, 30.0).unwrap();
     assert_eq!(c.names, ARKIT);
     assert_eq!(c.times.len(), 144, "4.77 s of audio at 30 fps");
     assert!(c.weights.iter().flatten().all(|w| (0.0..=1.0).contains(w)));
-    let json = std::fs::read_to_string(curves(&d, "arkit", "a.json", &[])).unwrap();
+    let json = curves(&d, "arkit", "a.json", &[]);
     let j = table::from_json(&json).unwrap();
     assert_eq!(j.names, c.names);
     for (a, b) in j.weights.iter().flatten().zip(c.weights.iter().flatten()) {
@@ -202,13 +203,10 @@ fn arkit_curves_close_open_and_round_as_the_speech_does() {
 #[test]
 fn oculus_curves_name_each_viseme() {
     let d = scratch("curves-oculus");
-    let j =
-        table::from_json(&std::fs::read_to_string(curves(&d, "oculus", "o.json", &[])).unwrap())
-            .unwrap();
+    let j = table::from_json(&curves(&d, "oculus", "o.json", &[])).unwrap();
     assert_eq!(j.names, OCULUS);
     let rpm = table::from_csv(
-        &std::fs::read_to_string(curves(&d, "oculus", "o.csv", &["--oculus-names", "rpm"]))
-            .unwrap(),
+        &curves(&d, "oculus", "o.csv", &["--oculus-names", "rpm"]),
         30.0,
     )
     .unwrap();
@@ -259,15 +257,9 @@ fn oculus_curves_name_each_viseme() {
 #[test]
 fn rhubarb_cues_read_back_in_all_three_formats() {
     let d = scratch("curves-rhubarb");
-    let tsv =
-        rhubarb::from_tsv(&std::fs::read_to_string(curves(&d, "rhubarb", "r.tsv", &[])).unwrap())
-            .unwrap();
-    let json =
-        rhubarb::from_json(&std::fs::read_to_string(curves(&d, "rhubarb", "r.json", &[])).unwrap())
-            .unwrap();
-    let xml =
-        rhubarb::from_xml(&std::fs::read_to_string(curves(&d, "rhubarb", "r.xml", &[])).unwrap())
-            .unwrap();
+    let tsv = rhubarb::from_tsv(&curves(&d, "rhubarb", "r.tsv", &[])).unwrap();
+    let json = rhubarb::from_json(&curves(&d, "rhubarb", "r.json", &[])).unwrap();
+    let xml = rhubarb::from_xml(&curves(&d, "rhubarb", "r.xml", &[])).unwrap();
     assert_eq!(json, xml);
     assert_eq!(tsv.cues, json.cues);
     assert_eq!(json.duration_cs, 477, "the audio's 4.77 s");
@@ -307,11 +299,8 @@ fn rhubarb_cues_read_back_in_all_three_formats() {
         }
     }
     // Without extended shapes, Rhubarb's basic replacements.
-    let basic = rhubarb::from_tsv(
-        &std::fs::read_to_string(curves(&d, "rhubarb", "b.tsv", &["--extended-shapes", ""]))
-            .unwrap(),
-    )
-    .unwrap();
+    let basic =
+        rhubarb::from_tsv(&curves(&d, "rhubarb", "b.tsv", &["--extended-shapes", ""])).unwrap();
     assert!(
         basic
             .cues
@@ -323,10 +312,7 @@ fn rhubarb_cues_read_back_in_all_three_formats() {
 #[test]
 fn talkinghead_template_lasts_as_long_as_the_audio() {
     let d = scratch("curves-talkinghead");
-    let t = talkinghead::from_json(
-        &std::fs::read_to_string(curves(&d, "talkinghead", "t.json", &[])).unwrap(),
-    )
-    .unwrap();
+    let t = talkinghead::from_json(&curves(&d, "talkinghead", "t.json", &[])).unwrap();
     assert_eq!(t.name, "visema");
     let audio = visema_play::input::read_wav(&utterance("wav"))
         .unwrap()

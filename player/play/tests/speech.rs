@@ -37,9 +37,7 @@ fn without_the_feature_the_commands_say_how_to_enable_it() {
 
 #[test]
 fn the_phone_source_needs_a_transcription_or_audio_with_text() {
-    let d = scratch("speech-source");
-    let pack = sphere_pack(&d);
-    let tg = textgrid(&d);
+    let (d, pack, tg) = sphere_and_textgrid("speech-source");
     for (args, want) in [
         (vec!["trace", s(&pack)], "no phones"),
         (

@@ -41,6 +41,14 @@ pub fn textgrid(dir: &Path) -> PathBuf {
     p
 }
 
+/// A fresh scratch directory `name` with the sphere pack and the short TextGrid in it:
+/// `(dir, pack, textgrid)`.
+pub fn sphere_and_textgrid(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    let d = scratch(name);
+    let (pack, tg) = (sphere_pack(&d), textgrid(&d));
+    (d, pack, tg)
+}
+
 /// Runs the binary with `args` in `dir`.
 pub fn run(dir: &Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_visema-play"))
