@@ -22,12 +22,7 @@ use visema_tests::{
 const CLOSED_MM: f64 = 0.5;
 
 fn run(cmd: &mut Command) {
-    let out = cmd.output().unwrap_or_else(|e| panic!("{cmd:?}: {e}"));
-    assert!(
-        out.status.success(),
-        "{cmd:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    visema_testkit::checked_output("a workspace binary", cmd);
 }
 
 fn bake_with_threads(threads: &str, out: &Path) {

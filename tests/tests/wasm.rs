@@ -12,7 +12,7 @@
 
 use std::process::Command;
 
-use visema_testkit::{require, rustup_target, tool};
+use visema_testkit::{checked_output, require, rustup_target, tool};
 use visema_tests::{reference_bake, root, scratch, target_dir};
 
 #[test]
@@ -26,32 +26,24 @@ fn wasm_module_plays_the_reference_head() {
     let dir = scratch("wasm");
     let target = target_dir();
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let out = Command::new(cargo)
-        .current_dir(root())
-        .args(["build", "--quiet", "-p", "visema-wasm", "--lib"])
-        .args(["--target", "wasm32-unknown-unknown"])
-        .env("CARGO_TARGET_DIR", &target)
-        .output()
-        .expect("cargo");
-    assert!(
-        out.status.success(),
-        "building visema-wasm for wasm32-unknown-unknown failed (is the target installed? \
-         `rustup target add wasm32-unknown-unknown`): {}",
-        String::from_utf8_lossy(&out.stderr)
+    checked_output(
+        "building visema-wasm for wasm32-unknown-unknown (is the target installed? \
+         `rustup target add wasm32-unknown-unknown`)",
+        Command::new(cargo)
+            .current_dir(root())
+            .args(["build", "--quiet", "-p", "visema-wasm", "--lib"])
+            .args(["--target", "wasm32-unknown-unknown"])
+            .env("CARGO_TARGET_DIR", &target),
     );
     let wasm = target.join("wasm32-unknown-unknown/debug/visema_wasm.wasm");
     let pack = dir.join("reference.vpk");
     std::fs::write(&pack, &reference_bake().bytes).expect("pack");
-    let out = Command::new("node")
-        .arg(root().join("player/wasm/smoke.mjs"))
-        .arg(&wasm)
-        .arg(&pack)
-        .output()
-        .expect("node");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = checked_output(
+        "player/wasm/smoke.mjs",
+        Command::new("node")
+            .arg(root().join("player/wasm/smoke.mjs"))
+            .arg(&wasm)
+            .arg(&pack),
     );
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(stdout.contains("wasm smoke test ok"), "{stdout}");

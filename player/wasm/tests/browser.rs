@@ -136,18 +136,13 @@ fn the_web_player_speaks_in_headless_chromium() {
     };
     let url = Server::bind(site, 0).expect("bind").spawn();
     let out_dir = common::scratch("browser");
-    let out = Command::new("node")
-        .arg(web.join("test/browser.mjs"))
-        .arg(&url)
-        .arg(&out_dir)
-        .arg(&chromium)
-        .output()
-        .expect("node");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "web/test/browser.mjs failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
+    visema_testkit::checked_output(
+        "web/test/browser.mjs",
+        Command::new("node")
+            .arg(web.join("test/browser.mjs"))
+            .arg(&url)
+            .arg(&out_dir)
+            .arg(&chromium),
     );
     eprintln!("browser test screenshots: {}", out_dir.display());
 

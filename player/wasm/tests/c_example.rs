@@ -59,12 +59,7 @@ fn static_library() -> PathBuf {
             c.args(["--profile", p]);
         }
     }
-    let out = c.output().expect("cargo");
-    assert!(
-        out.status.success(),
-        "cargo build -p visema-wasm: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    visema_testkit::checked_output("cargo build -p visema-wasm", &mut c);
     let lib = target.join(&profile).join(if cfg!(windows) {
         "visema_wasm.lib"
     } else {
@@ -98,12 +93,7 @@ fn compile(cc: &str, sources: &[PathBuf], lib: &Path, exe: &Path) {
     } else {
         c.args(["-lpthread", "-ldl", "-lm"]);
     }
-    let out = c.output().expect("the C compiler");
-    assert!(
-        out.status.success(),
-        "{cc} failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    visema_testkit::checked_output(cc, &mut c);
 }
 
 /// What `visema-play trace PACK PHONES --fps FPS [--interp I]` writes (main.rs's calls).
@@ -149,16 +139,14 @@ fn the_c_example_writes_the_desktop_trace_bit_for_bit() {
     for (utt, fps, interp, name) in cases {
         let phones = common::utterance(utt);
         let want = desktop_trace(&pack, &phones, fps, interp);
-        let out = Command::new(&exe)
-            .arg(&pack)
-            .arg(&phones)
-            .args(["--fps", &fps.to_string(), "--interp", name])
-            .output()
-            .expect("run trace");
-        assert!(
-            out.status.success(),
-            "trace {utt}: {}",
-            String::from_utf8_lossy(&out.stderr)
+        let out = visema_testkit::checked_output(
+            &format!("trace {utt}"),
+            Command::new(&exe).arg(&pack).arg(&phones).args([
+                "--fps",
+                &fps.to_string(),
+                "--interp",
+                name,
+            ]),
         );
         let got = String::from_utf8(out.stdout).expect("UTF-8");
         assert!(want.lines().count() > 30, "{utt}: a real trace");

@@ -105,19 +105,15 @@ fn the_js_module_plays_like_the_native_player() {
         "rigVertices": decoded.rig.vertices.iter().filter(|v| v.upper != 0.0 || v.lower != 0.0 || v.jaw != 0.0).count(),
     });
     let config_path = write("config.json", config.to_string().as_bytes());
-    let out = Command::new("node")
-        .arg("--test")
-        .arg("--test-reporter=spec")
-        .arg(common::root().join("web/test/visema.test.mjs"))
-        .env("VISEMA_TEST_CONFIG", &config_path)
-        .output()
-        .expect("node");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "node --test web/test/visema.test.mjs failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = visema_testkit::checked_output(
+        "node --test web/test/visema.test.mjs",
+        Command::new("node")
+            .arg("--test")
+            .arg("--test-reporter=spec")
+            .arg(common::root().join("web/test/visema.test.mjs"))
+            .env("VISEMA_TEST_CONFIG", &config_path),
     );
+    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains(&format!("frames sha256 {sha}")),
         "the JS module's frames are not the native player's:\n{stdout}"
