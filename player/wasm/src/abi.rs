@@ -510,6 +510,27 @@ pub unsafe extern "C" fn visema_warning(h: *const Visema, i: u32, out: *mut Vise
     }
 }
 
+/// The body of the getters that copy a fixed-size array out of the handle:
+/// [`VISEMA_ERR_NULL`] for a null handle or a null `out`, else `get`'s `N` values written to
+/// `out` and [`VISEMA_OK`].
+///
+/// # Safety
+/// `h` a live handle or null; `out` null or writable for `N` values.
+unsafe fn copy_out<T: Copy, const N: usize>(
+    h: *const Visema,
+    out: *mut T,
+    get: impl FnOnce(&Visema) -> [T; N],
+) -> i32 {
+    // SAFETY: the caller's contract.
+    let (Some(v), false) = (unsafe { h.as_ref() }, out.is_null()) else {
+        return VISEMA_ERR_NULL;
+    };
+    let values = get(v);
+    // SAFETY: the caller's contract: `out` is writable for `N` values.
+    unsafe { core::ptr::copy_nonoverlapping(values.as_ptr(), out, N) };
+    VISEMA_OK
+}
+
 /// Warning `i` of the stream's warnings and the label mapping's, merged in phone order (the
 /// wasm32 runtime has no label mapping, so there the merge is only the stream's list).
 fn warning_at(v: &Visema, i: usize) -> Option<VisemaWarning> {
@@ -586,14 +607,8 @@ pub unsafe extern "C" fn visema_rig_attributes(h: *const Visema, out: *mut f32, 
 /// `h` a live handle or null; `out` null or writable for 2 integers.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn visema_rig_range(h: *const Visema, out: *mut u32) -> i32 {
-    // SAFETY: the caller's contract.
-    let (Some(v), false) = (unsafe { h.as_ref() }, out.is_null()) else {
-        return VISEMA_ERR_NULL;
-    };
-    let r = v.rig_range();
-    // SAFETY: the caller's contract.
-    unsafe { core::ptr::copy_nonoverlapping(r.as_ptr(), out, 2) };
-    VISEMA_OK
+    // SAFETY: the caller's contract, which is `copy_out`'s.
+    unsafe { copy_out(h, out, Visema::rig_range) }
 }
 
 /// The ranges of vertices that [`visema_deform`] can change from rest (every other vertex
@@ -641,14 +656,8 @@ pub unsafe extern "C" fn visema_changed_ranges(
 /// `h` a live handle or null; `out` null or writable for `VISEMA_HEAD_FLOATS` floats.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn visema_head(h: *const Visema, out: *mut f32) -> i32 {
-    // SAFETY: the caller's contract.
-    let (Some(v), false) = (unsafe { h.as_ref() }, out.is_null()) else {
-        return VISEMA_ERR_NULL;
-    };
-    let f = v.head();
-    // SAFETY: the caller's contract.
-    unsafe { core::ptr::copy_nonoverlapping(f.as_ptr(), out, f.len()) };
-    VISEMA_OK
+    // SAFETY: the caller's contract, which is `copy_out`'s.
+    unsafe { copy_out(h, out, Visema::head) }
 }
 
 /// The landmark vertices into `out[4]`: the lip pair (upper, lower; the aperture is measured
@@ -658,14 +667,8 @@ pub unsafe extern "C" fn visema_head(h: *const Visema, out: *mut f32) -> i32 {
 /// `h` a live handle or null; `out` null or writable for 4 integers.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn visema_landmark_vertices(h: *const Visema, out: *mut u32) -> i32 {
-    // SAFETY: the caller's contract.
-    let (Some(v), false) = (unsafe { h.as_ref() }, out.is_null()) else {
-        return VISEMA_ERR_NULL;
-    };
-    let l = v.landmark_vertices();
-    // SAFETY: the caller's contract.
-    unsafe { core::ptr::copy_nonoverlapping(l.as_ptr(), out, 4) };
-    VISEMA_OK
+    // SAFETY: the caller's contract, which is `copy_out`'s.
+    unsafe { copy_out(h, out, Visema::landmark_vertices) }
 }
 
 /// Number of sub-meshes (0 for null).
