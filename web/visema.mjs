@@ -120,6 +120,23 @@ class Wasm {
     }
   }
 
+  /**
+   * Runs `fn(options, err)` with an options struct of 32-bit little-endian `words` at the
+   * scratch area and a fresh VisemaErrorInfo at `err` (freed afterwards). A negative word is
+   * written as its two's complement, as the C struct's signed fields hold it.
+   */
+  withOptions(words, fn) {
+    const o = this.scratch;
+    const err = this.x.visema_alloc(ERROR_INFO.size);
+    try {
+      const dv = this.views().dv;
+      words.forEach((w, i) => dv.setUint32(o + 4 * i, w, true));
+      return fn(o, err);
+    } finally {
+      this.free(err, ERROR_INFO.size);
+    }
+  }
+
   string(p, len) {
     return p === 0 ? "" : text.decode(this.views().u8.subarray(p, p + len));
   }
@@ -228,23 +245,13 @@ export class Visema {
     const bytes = packBytes instanceof Uint8Array ? packBytes : new Uint8Array(packBytes);
     return m.with(bytes, (pp, plen) =>
       m.with(lang, (lp, llen) =>
-        m.with(table, (tp, tlen) => {
-          const o = m.scratch;
-          const err = m.x.visema_alloc(ERROR_INFO.size);
-          try {
-            const dv = m.views().dv;
-            dv.setUint32(o, lp, true);
-            dv.setUint32(o + 4, llen, true);
-            dv.setUint32(o + 8, tp, true);
-            dv.setUint32(o + 12, tlen, true);
-            dv.setUint32(o + 16, flags, true);
+        m.with(table, (tp, tlen) =>
+          m.withOptions([lp, llen, tp, tlen, flags], (o, err) => {
             const h = m.x.visema_open(pp, plen, o, err);
             if (h === 0) throw m.error(err, "visema: cannot load the head pack");
             return new Visema(m, h);
-          } finally {
-            m.free(err, ERROR_INFO.size);
-          }
-        }),
+          }),
+        ),
       ),
     );
   }
@@ -515,43 +522,34 @@ export async function readTranscript(bytes, name, options = {}) {
   return m.with(data, (dp, dlen) =>
     m.with(nm, (np, nlen) =>
       m.with(tier, (tp, tlen) =>
-        m.with(item, (ip, ilen) => {
-          const o = m.scratch;
-          const err = m.x.visema_alloc(ERROR_INFO.size);
-          let t = 0;
-          try {
-            const dv = m.views().dv;
-            dv.setUint32(o, tp, true);
-            dv.setUint32(o + 4, tlen, true);
-            dv.setUint32(o + 8, ip, true);
-            dv.setUint32(o + 12, ilen, true);
-            dv.setInt32(o + 16, alphabet, true);
-            dv.setUint32(o + 20, options.strict ? READ_STRICT : 0, true);
-            t = m.x.visema_transcript_read(dp, dlen, np, nlen, o, err);
+        m.with(item, (ip, ilen) =>
+          m.withOptions([tp, tlen, ip, ilen, alphabet, options.strict ? READ_STRICT : 0], (o, err) => {
+            const t = m.x.visema_transcript_read(dp, dlen, np, nlen, o, err);
             if (t === 0) throw m.error(err, name);
-            const phones = [];
-            const n = m.x.visema_transcript_phone_count(t);
-            for (let i = 0; i < n; i++) {
-              m.x.visema_transcript_phone(t, i, o);
-              const v = m.views();
-              phones.push({
-                phone: m.string(v.u32[o >> 2], v.u32[(o + 4) >> 2]),
-                start: v.dv.getFloat64(o + 8, true),
-                end: v.dv.getFloat64(o + 16, true),
-                segment: v.dv.getInt32(o + 24, true),
-              });
+            try {
+              const phones = [];
+              const n = m.x.visema_transcript_phone_count(t);
+              for (let i = 0; i < n; i++) {
+                m.x.visema_transcript_phone(t, i, o);
+                const v = m.views();
+                phones.push({
+                  phone: m.string(v.u32[o >> 2], v.u32[(o + 4) >> 2]),
+                  start: v.dv.getFloat64(o + 8, true),
+                  end: v.dv.getFloat64(o + 16, true),
+                  segment: v.dv.getInt32(o + 24, true),
+                });
+              }
+              const warnings = [];
+              for (let i = 0; i < m.x.visema_transcript_warning_count(t); i++) {
+                const p = m.x.visema_transcript_warning(t, i, o);
+                warnings.push(m.string(p, m.views().u32[o >> 2]));
+              }
+              return { alphabet: ALPHABETS[m.x.visema_transcript_alphabet(t)], phones, warnings };
+            } finally {
+              m.x.visema_transcript_free(t);
             }
-            const warnings = [];
-            for (let i = 0; i < m.x.visema_transcript_warning_count(t); i++) {
-              const p = m.x.visema_transcript_warning(t, i, o);
-              warnings.push(m.string(p, m.views().u32[o >> 2]));
-            }
-            return { alphabet: ALPHABETS[m.x.visema_transcript_alphabet(t)], phones, warnings };
-          } finally {
-            if (t !== 0) m.x.visema_transcript_free(t);
-            m.free(err, ERROR_INFO.size);
-          }
-        }),
+          }),
+        ),
       ),
     ),
   );
