@@ -14,29 +14,11 @@ use sha2::{Digest, Sha256};
 use visema_formats::pack;
 use visema_formats::phone::{self, MapOptions};
 use visema_formats::transcript::{self, ReadOptions};
-use visema_player::{Player, Pose};
 
 /// SHA-256 of the native player's frames of `phones` at `fps`: positions then normals.
 fn native_frames(bytes: &[u8], phones: &[(&str, f64, f64)], count: usize, fps: f64) -> String {
-    let decoded = pack::read(bytes).expect("pack");
-    let player = Player::from_pack(&decoded).expect("player");
-    let stream = player
-        .batch(phones.iter().copied(), Default::default())
-        .expect("phones");
-    let (mut pos, mut nrm) = (
-        player.rest_positions().to_vec(),
-        player.rest_normals().to_vec(),
-    );
     let mut h = Sha256::new();
-    for k in 0..count {
-        let pose = stream.pose_at(k as f64 / fps).unwrap_or(Pose::REST);
-        player.deform(&pose, &mut pos, &mut nrm).expect("deform");
-        for v in pos.iter().chain(&nrm) {
-            for c in v {
-                h.update(c.to_le_bytes());
-            }
-        }
-    }
+    common::native_frames(bytes, phones, count, fps, |frame| h.update(frame));
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 

@@ -88,6 +88,45 @@ pub fn fnv1a(mut h: u32, bytes: &[u8]) -> u32 {
     h
 }
 
+/// The native player's frames of `phones` on the pack `bytes`, `count` of them at `fps` (the
+/// rest pose outside the phones): `frame` gets each frame's positions then normals as f32
+/// little-endian bytes, what the JavaScript and wasm tests hash. Returns whether any frame
+/// moved a vertex from rest.
+pub fn native_frames(
+    bytes: &[u8],
+    phones: &[(&str, f64, f64)],
+    count: usize,
+    fps: f64,
+    mut frame: impl FnMut(&[u8]),
+) -> bool {
+    use visema_player::{Player, Pose};
+    let decoded = visema_formats::pack::read(bytes).expect("pack");
+    let player = Player::from_pack(&decoded).expect("player");
+    let stream = player
+        .batch(phones.iter().copied(), Default::default())
+        .expect("phones");
+    let (mut pos, mut nrm) = (
+        player.rest_positions().to_vec(),
+        player.rest_normals().to_vec(),
+    );
+    let mut moved = false;
+    let mut buf = Vec::new();
+    for k in 0..count {
+        let pose = stream.pose_at(k as f64 / fps).unwrap_or(Pose::REST);
+        player.deform(&pose, &mut pos, &mut nrm).expect("deform");
+        moved |= pos != player.rest_positions();
+        buf.clear();
+        buf.extend(
+            pos.iter()
+                .chain(&nrm)
+                .flatten()
+                .flat_map(|c| c.to_le_bytes()),
+        );
+        frame(&buf);
+    }
+    moved
+}
+
 /// The pack with one byte of its rig section changed, and the reader's error for it.
 pub fn corrupt_rig(good: &[u8]) -> (Vec<u8>, visema_formats::pack::PackError) {
     use visema_formats::pack::{self, Section};

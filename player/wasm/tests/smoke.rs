@@ -10,38 +10,30 @@
 //! check is reported as skipped (`visema_testkit::skip`: on stderr, and a failure under
 //! `CI=true`), so a machine without them is not reported as a broken runtime.
 
+mod common;
+
 use std::process::Command;
 
-use visema_testkit::{checked_output, require, rustup_target, tool};
-use visema_tests::{reference_bake, root, scratch, target_dir};
+use visema_testkit::{checked_output, require, tool};
 
 #[test]
 fn wasm_module_plays_the_reference_head() {
     let check = "the wasm32 runtime playing the reference head in Node";
-    require!(check, rustup_target("wasm32-unknown-unknown"));
     require!(
         check,
         tool("node", &["--version"], "apt-get install nodejs")
     );
-    let dir = scratch("wasm");
-    let target = target_dir();
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    checked_output(
-        "building visema-wasm for wasm32-unknown-unknown (is the target installed? \
-         `rustup target add wasm32-unknown-unknown`)",
-        Command::new(cargo)
-            .current_dir(root())
-            .args(["build", "--quiet", "-p", "visema-wasm", "--lib"])
-            .args(["--target", "wasm32-unknown-unknown"])
-            .env("CARGO_TARGET_DIR", &target),
-    );
-    let wasm = target.join("wasm32-unknown-unknown/debug/visema_wasm.wasm");
-    let pack = dir.join("reference.vpk");
-    std::fs::write(&pack, &reference_bake().bytes).expect("pack");
+    let Some(modules) = common::wasm_modules(check) else {
+        return;
+    };
+    let dir = common::scratch("smoke");
+    let (wasm, pack) = (dir.join("visema_wasm.wasm"), dir.join("reference.vpk"));
+    std::fs::write(&wasm, &modules.runtime).expect("module");
+    std::fs::write(&pack, common::reference_pack()).expect("pack");
     let out = checked_output(
         "player/wasm/smoke.mjs",
         Command::new("node")
-            .arg(root().join("player/wasm/smoke.mjs"))
+            .arg(common::root().join("player/wasm/smoke.mjs"))
             .arg(&wasm)
             .arg(&pack),
     );
@@ -62,36 +54,16 @@ fn wasm_module_plays_the_reference_head() {
 /// FNV-1a (32-bit) of the native player's frames for the phones and times of
 /// `player/wasm/smoke.mjs`: positions then normals, f32 little-endian, 40 frames at 25 fps.
 fn native_frames_hash() -> u32 {
-    use visema_player::{Player, Pose};
-    let player = Player::from_pack(visema_tests::reference_pack()).expect("player");
     let phones = [
         ("b", 0.0, 0.08),
         ("o", 0.08, 0.25),
         ("l", 0.25, 0.32),
         ("a", 0.32, 0.55),
     ];
-    let stream = player
-        .batch(phones.iter().copied(), Default::default())
-        .expect("phones");
-    let (mut pos, mut nrm) = (
-        player.rest_positions().to_vec(),
-        player.rest_normals().to_vec(),
-    );
     let mut fnv: u32 = 0x811c_9dc5;
-    let mut moved = false;
-    for k in 0..40 {
-        let pose = stream.pose_at(k as f64 / 25.0).unwrap_or(Pose::REST);
-        player.deform(&pose, &mut pos, &mut nrm).expect("deform");
-        moved |= pos != player.rest_positions();
-        for b in pos
-            .iter()
-            .chain(&nrm)
-            .flatten()
-            .flat_map(|c| c.to_le_bytes())
-        {
-            fnv = (fnv ^ u32::from(b)).wrapping_mul(0x0100_0193);
-        }
-    }
+    let moved = common::native_frames(common::reference_pack(), &phones, 40, 25.0, |frame| {
+        fnv = common::fnv1a(fnv, frame);
+    });
     assert!(moved, "the phones never moved the mouth");
     fnv
 }
