@@ -444,15 +444,11 @@ export class Visema {
 
   /** The sub-meshes: `{ name, role, roleName, firstVertex, vertexCount, firstIndex, indexCount }`. */
   submeshes() {
-    const h = this.#live();
     const m = this.m;
-    const out = [];
-    for (let i = 0; i < m.x.visema_submesh_count(h); i++) {
-      const s = m.scratch;
-      if (m.x.visema_submesh(h, i, s) !== OK) break;
-      const u = m.views().u32;
+    return this.#items(m.x.visema_submesh_count, m.x.visema_submesh, (v, s) => {
+      const u = v.u32;
       const w = s >> 2;
-      out.push({
+      return {
         firstVertex: u[w],
         vertexCount: u[w + 1],
         firstIndex: u[w + 2],
@@ -460,9 +456,8 @@ export class Visema {
         role: u[w + 4],
         roleName: m.string(u[w + 5], u[w + 6]),
         name: m.string(u[w + 7], u[w + 8]),
-      });
-    }
-    return out;
+      };
+    });
   }
 
   /** What is said at `t`: `{ phone, viseme, start, end, phoneIndex }` (viseme null while undecided), or null. */
@@ -484,19 +479,27 @@ export class Visema {
 
   /** The warnings since the last reset: `{ kind, phoneIndex, start, label }`. */
   warnings() {
+    const m = this.m;
+    return this.#items(m.x.visema_warning_count, m.x.visema_warning, (v, s) => ({
+      kind: WARNING_KINDS[v.dv.getInt32(s, true)] ?? "unknown",
+      phoneIndex: v.u32[(s + 4) >> 2],
+      start: v.dv.getFloat64(s + 8, true),
+      label: m.string(v.u32[(s + 16) >> 2], v.u32[(s + 20) >> 2]),
+    }));
+  }
+
+  /**
+   * The items `get(h, i, s)` writes at the scratch area `s`, each read by `read(views, s)`, for
+   * `i` below `count(h)` (stopping at the first the module refuses).
+   */
+  #items(count, get, read) {
     const h = this.#live();
     const m = this.m;
+    const s = m.scratch;
     const out = [];
-    for (let i = 0; i < m.x.visema_warning_count(h); i++) {
-      const s = m.scratch;
-      if (m.x.visema_warning(h, i, s) !== OK) break;
-      const v = m.views();
-      out.push({
-        kind: WARNING_KINDS[v.dv.getInt32(s, true)] ?? "unknown",
-        phoneIndex: v.u32[(s + 4) >> 2],
-        start: v.dv.getFloat64(s + 8, true),
-        label: m.string(v.u32[(s + 16) >> 2], v.u32[(s + 20) >> 2]),
-      });
+    for (let i = 0; i < count(h); i++) {
+      if (get(h, i, s) !== OK) break;
+      out.push(read(m.views(), s));
     }
     return out;
   }
