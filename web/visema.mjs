@@ -120,6 +120,23 @@ class Wasm {
     }
   }
 
+  /**
+   * Runs `fn(options, err)` with an options struct of 32-bit little-endian `words` at the
+   * scratch area and a fresh VisemaErrorInfo at `err` (freed afterwards). A negative word is
+   * written as its two's complement, as the C struct's signed fields hold it.
+   */
+  withOptions(words, fn) {
+    const o = this.scratch;
+    const err = this.x.visema_alloc(ERROR_INFO.size);
+    try {
+      const dv = this.views().dv;
+      words.forEach((w, i) => dv.setUint32(o + 4 * i, w, true));
+      return fn(o, err);
+    } finally {
+      this.free(err, ERROR_INFO.size);
+    }
+  }
+
   string(p, len) {
     return p === 0 ? "" : text.decode(this.views().u8.subarray(p, p + len));
   }
@@ -228,23 +245,13 @@ export class Visema {
     const bytes = packBytes instanceof Uint8Array ? packBytes : new Uint8Array(packBytes);
     return m.with(bytes, (pp, plen) =>
       m.with(lang, (lp, llen) =>
-        m.with(table, (tp, tlen) => {
-          const o = m.scratch;
-          const err = m.x.visema_alloc(ERROR_INFO.size);
-          try {
-            const dv = m.views().dv;
-            dv.setUint32(o, lp, true);
-            dv.setUint32(o + 4, llen, true);
-            dv.setUint32(o + 8, tp, true);
-            dv.setUint32(o + 12, tlen, true);
-            dv.setUint32(o + 16, flags, true);
+        m.with(table, (tp, tlen) =>
+          m.withOptions([lp, llen, tp, tlen, flags], (o, err) => {
             const h = m.x.visema_open(pp, plen, o, err);
             if (h === 0) throw m.error(err, "visema: cannot load the head pack");
             return new Visema(m, h);
-          } finally {
-            m.free(err, ERROR_INFO.size);
-          }
-        }),
+          }),
+        ),
       ),
     );
   }
@@ -437,15 +444,11 @@ export class Visema {
 
   /** The sub-meshes: `{ name, role, roleName, firstVertex, vertexCount, firstIndex, indexCount }`. */
   submeshes() {
-    const h = this.#live();
     const m = this.m;
-    const out = [];
-    for (let i = 0; i < m.x.visema_submesh_count(h); i++) {
-      const s = m.scratch;
-      if (m.x.visema_submesh(h, i, s) !== OK) break;
-      const u = m.views().u32;
+    return this.#items(m.x.visema_submesh_count, m.x.visema_submesh, (v, s) => {
+      const u = v.u32;
       const w = s >> 2;
-      out.push({
+      return {
         firstVertex: u[w],
         vertexCount: u[w + 1],
         firstIndex: u[w + 2],
@@ -453,9 +456,8 @@ export class Visema {
         role: u[w + 4],
         roleName: m.string(u[w + 5], u[w + 6]),
         name: m.string(u[w + 7], u[w + 8]),
-      });
-    }
-    return out;
+      };
+    });
   }
 
   /** What is said at `t`: `{ phone, viseme, start, end, phoneIndex }` (viseme null while undecided), or null. */
@@ -477,19 +479,27 @@ export class Visema {
 
   /** The warnings since the last reset: `{ kind, phoneIndex, start, label }`. */
   warnings() {
+    const m = this.m;
+    return this.#items(m.x.visema_warning_count, m.x.visema_warning, (v, s) => ({
+      kind: WARNING_KINDS[v.dv.getInt32(s, true)] ?? "unknown",
+      phoneIndex: v.u32[(s + 4) >> 2],
+      start: v.dv.getFloat64(s + 8, true),
+      label: m.string(v.u32[(s + 16) >> 2], v.u32[(s + 20) >> 2]),
+    }));
+  }
+
+  /**
+   * The items `get(h, i, s)` writes at the scratch area `s`, each read by `read(views, s)`, for
+   * `i` below `count(h)` (stopping at the first the module refuses).
+   */
+  #items(count, get, read) {
     const h = this.#live();
     const m = this.m;
+    const s = m.scratch;
     const out = [];
-    for (let i = 0; i < m.x.visema_warning_count(h); i++) {
-      const s = m.scratch;
-      if (m.x.visema_warning(h, i, s) !== OK) break;
-      const v = m.views();
-      out.push({
-        kind: WARNING_KINDS[v.dv.getInt32(s, true)] ?? "unknown",
-        phoneIndex: v.u32[(s + 4) >> 2],
-        start: v.dv.getFloat64(s + 8, true),
-        label: m.string(v.u32[(s + 16) >> 2], v.u32[(s + 20) >> 2]),
-      });
+    for (let i = 0; i < count(h); i++) {
+      if (get(h, i, s) !== OK) break;
+      out.push(read(m.views(), s));
     }
     return out;
   }
@@ -515,43 +525,34 @@ export async function readTranscript(bytes, name, options = {}) {
   return m.with(data, (dp, dlen) =>
     m.with(nm, (np, nlen) =>
       m.with(tier, (tp, tlen) =>
-        m.with(item, (ip, ilen) => {
-          const o = m.scratch;
-          const err = m.x.visema_alloc(ERROR_INFO.size);
-          let t = 0;
-          try {
-            const dv = m.views().dv;
-            dv.setUint32(o, tp, true);
-            dv.setUint32(o + 4, tlen, true);
-            dv.setUint32(o + 8, ip, true);
-            dv.setUint32(o + 12, ilen, true);
-            dv.setInt32(o + 16, alphabet, true);
-            dv.setUint32(o + 20, options.strict ? READ_STRICT : 0, true);
-            t = m.x.visema_transcript_read(dp, dlen, np, nlen, o, err);
+        m.with(item, (ip, ilen) =>
+          m.withOptions([tp, tlen, ip, ilen, alphabet, options.strict ? READ_STRICT : 0], (o, err) => {
+            const t = m.x.visema_transcript_read(dp, dlen, np, nlen, o, err);
             if (t === 0) throw m.error(err, name);
-            const phones = [];
-            const n = m.x.visema_transcript_phone_count(t);
-            for (let i = 0; i < n; i++) {
-              m.x.visema_transcript_phone(t, i, o);
-              const v = m.views();
-              phones.push({
-                phone: m.string(v.u32[o >> 2], v.u32[(o + 4) >> 2]),
-                start: v.dv.getFloat64(o + 8, true),
-                end: v.dv.getFloat64(o + 16, true),
-                segment: v.dv.getInt32(o + 24, true),
-              });
+            try {
+              const phones = [];
+              const n = m.x.visema_transcript_phone_count(t);
+              for (let i = 0; i < n; i++) {
+                m.x.visema_transcript_phone(t, i, o);
+                const v = m.views();
+                phones.push({
+                  phone: m.string(v.u32[o >> 2], v.u32[(o + 4) >> 2]),
+                  start: v.dv.getFloat64(o + 8, true),
+                  end: v.dv.getFloat64(o + 16, true),
+                  segment: v.dv.getInt32(o + 24, true),
+                });
+              }
+              const warnings = [];
+              for (let i = 0; i < m.x.visema_transcript_warning_count(t); i++) {
+                const p = m.x.visema_transcript_warning(t, i, o);
+                warnings.push(m.string(p, m.views().u32[o >> 2]));
+              }
+              return { alphabet: ALPHABETS[m.x.visema_transcript_alphabet(t)], phones, warnings };
+            } finally {
+              m.x.visema_transcript_free(t);
             }
-            const warnings = [];
-            for (let i = 0; i < m.x.visema_transcript_warning_count(t); i++) {
-              const p = m.x.visema_transcript_warning(t, i, o);
-              warnings.push(m.string(p, m.views().u32[o >> 2]));
-            }
-            return { alphabet: ALPHABETS[m.x.visema_transcript_alphabet(t)], phones, warnings };
-          } finally {
-            if (t !== 0) m.x.visema_transcript_free(t);
-            m.free(err, ERROR_INFO.size);
-          }
-        }),
+          }),
+        ),
       ),
     ),
   );

@@ -14,29 +14,11 @@ use sha2::{Digest, Sha256};
 use visema_formats::pack;
 use visema_formats::phone::{self, MapOptions};
 use visema_formats::transcript::{self, ReadOptions};
-use visema_player::{Player, Pose};
 
 /// SHA-256 of the native player's frames of `phones` at `fps`: positions then normals.
 fn native_frames(bytes: &[u8], phones: &[(&str, f64, f64)], count: usize, fps: f64) -> String {
-    let decoded = pack::read(bytes).expect("pack");
-    let player = Player::from_pack(&decoded).expect("player");
-    let stream = player
-        .batch(phones.iter().copied(), Default::default())
-        .expect("phones");
-    let (mut pos, mut nrm) = (
-        player.rest_positions().to_vec(),
-        player.rest_normals().to_vec(),
-    );
     let mut h = Sha256::new();
-    for k in 0..count {
-        let pose = stream.pose_at(k as f64 / fps).unwrap_or(Pose::REST);
-        player.deform(&pose, &mut pos, &mut nrm).expect("deform");
-        for v in pos.iter().chain(&nrm) {
-            for c in v {
-                h.update(c.to_le_bytes());
-            }
-        }
-    }
+    common::native_frames(bytes, phones, count, fps, |frame| h.update(frame));
     h.finalize().iter().map(|b| format!("{b:02x}")).collect()
 }
 
@@ -105,19 +87,15 @@ fn the_js_module_plays_like_the_native_player() {
         "rigVertices": decoded.rig.vertices.iter().filter(|v| v.upper != 0.0 || v.lower != 0.0 || v.jaw != 0.0).count(),
     });
     let config_path = write("config.json", config.to_string().as_bytes());
-    let out = Command::new("node")
-        .arg("--test")
-        .arg("--test-reporter=spec")
-        .arg(common::root().join("web/test/visema.test.mjs"))
-        .env("VISEMA_TEST_CONFIG", &config_path)
-        .output()
-        .expect("node");
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "node --test web/test/visema.test.mjs failed:\n{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
+    let out = visema_testkit::checked_output(
+        "node --test web/test/visema.test.mjs",
+        Command::new("node")
+            .arg("--test")
+            .arg("--test-reporter=spec")
+            .arg(common::root().join("web/test/visema.test.mjs"))
+            .env("VISEMA_TEST_CONFIG", &config_path),
     );
+    let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         stdout.contains(&format!("frames sha256 {sha}")),
         "the JS module's frames are not the native player's:\n{stdout}"
