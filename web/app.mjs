@@ -144,9 +144,21 @@ function vertexColors(v, rig, positions, normals, subs) {
     } else {
       for (let i = sm.firstVertex; i < end; i++) set(i, ALBEDO.other);
     }
+    // The inside of the mouth gets little light: the deeper behind the lips, the darker (the
+    // desktop's stand-in for the occlusion of the lips and cheeks; teeth right behind the
+    // lips stay bright).
+    if (INTERIOR_ROLES.has(sm.roleName)) {
+      for (let i = sm.firstVertex; i < end; i++) {
+        const dim = 1 - 0.7 * smoothstep(0.1 * mw, 0.6 * mw, lipFront - head(i)[1]);
+        for (let k = 0; k < 3; k++) color[3 * i + k] *= dim;
+      }
+    }
   }
   return color;
 }
+
+/** The roles inside the mouth (shade.rs darkens them with depth behind the lips). */
+const INTERIOR_ROLES = new Set(["upper-teeth", "lower-teeth", "tongue", "upper-gums", "lower-gums", "mouth-cavity"]);
 
 // ---------------------------------------------------------------------------------------------
 // The scene.

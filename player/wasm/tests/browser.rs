@@ -1,11 +1,11 @@
-//! The web player in a real browser: serves `web/` as `visema-play serve` does (the reference
+//! The web player in a real browser: serves `web/` as `visema-play serve` does (the demo
 //! head, the sample WAVE and TextGrid, the two wasm modules built in the dev profile) and runs
 //! `web/test/browser.mjs` (puppeteer-core driving Debian's headless Chromium, WebGL through
 //! SwiftShader). That script checks the lips close on the sample's bilabials and open on its
 //! [a], GPU == CPU to 1e-4 of the head size (transform feedback), playback, errors for a bad
 //! dropped file, and no console errors; this test then checks the screenshots' pixels: the face
 //! is there, the mouth region changes between a closed and an open frame while the eyes do not,
-//! and the GPU and CPU paths draw the same picture.
+//! the open mouth shows its dark interior, and the GPU and CPU paths draw the same picture.
 //!
 //! Needs Node, Chromium (`VISEMA_CHROMIUM`, else /usr/bin/chromium), `npm ci` in web/ and the
 //! wasm32 target: without them it says it is skipped on stderr (and fails under `CI=true`).
@@ -127,9 +127,12 @@ fn the_web_player_speaks_in_headless_chromium() {
     let site = Site {
         web_root: web.clone(),
         wasm,
+        // The page as it starts: the demo head (MakeHuman), as `visema-play serve` bakes it.
         pack: NamedBytes {
-            name: "reference.vpk".into(),
-            bytes: common::reference_pack().to_vec(),
+            name: "head.vpk".into(),
+            bytes: visema_play::cmd::demo::bake_demo_head()
+                .expect("the demo head bakes")
+                .bytes,
         },
         audio: Some(read("ptbr-visemes.wav")),
         transcript: Some(read("ptbr-visemes.TextGrid")),
@@ -197,22 +200,21 @@ fn the_web_player_speaks_in_headless_chromium() {
         eyes_change < mouth_change / 10.0,
         "the eyes change as much as the mouth ({eyes_change:.2} vs {mouth_change:.2})"
     );
-    // Opening shows the dark interior and the teeth: the open mouth has more very dark and
-    // more bright pixels than the closed one.
+    // Opening shows the mouth's interior, shaded dark as in the desktop render: the open
+    // mouth has half as many again very dark pixels as the closed one. (The demo head's teeth sit
+    // behind its lips in this frontal view; render_faces.rs checks the teeth on the desktop
+    // renders.)
     let count = |img: &Image, f: &dyn Fn(f32) -> bool| {
         pixels(img, mouth)
             .filter(|p| f(0.3 * p[0] + 0.59 * p[1] + 0.11 * p[2]))
             .count()
     };
     let dark = |l: f32| l < 60.0;
-    let bright = |l: f32| l > 200.0;
+    let (dark_open, dark_closed) = (count(&open, &dark), count(&closed, &dark));
+    eprintln!("mouth region: {dark_open} dark pixels open, {dark_closed} closed");
     assert!(
-        count(&open, &dark) > count(&closed, &dark),
-        "no dark mouth interior shows when the mouth opens"
-    );
-    assert!(
-        count(&open, &bright) > count(&closed, &bright) + 50,
-        "no teeth show when the mouth opens"
+        2 * dark_open > 3 * dark_closed,
+        "no dark mouth interior shows when the mouth opens ({dark_open} dark pixels, {dark_closed} closed)"
     );
     // The GPU and the CPU path draw the same picture.
     let whole = [0, 0, open.width, open.height];
