@@ -4,7 +4,10 @@
 
 mod pack_support;
 
-use pack_support::{entry, put_u32, reseal, sample_pack, sections_of, with_section};
+use pack_support::{
+    assert_rejected_at, entry, put_f32, put_u32, put_u64, read_edited, read_sealed, reseal,
+    sample_pack, sections_of, with_section,
+};
 use visema_formats::pack::range::{Coder, Encoder, UintModel};
 use visema_formats::pack::{
     self, HeadPack, Invalid, PackError, PackErrorKind as K, PackView, PackWriteError, Section,
@@ -14,15 +17,6 @@ fn good() -> (HeadPack, Vec<u8>) {
     let p = sample_pack(20, 15, true, 2);
     let b = pack::write(&p).unwrap();
     (p, b)
-}
-
-#[track_caller]
-fn read_sealed(mut b: Vec<u8>) -> PackError {
-    reseal(&mut b);
-    match pack::read(&b) {
-        Ok(_) => panic!("hostile file accepted"),
-        Err(e) => e,
-    }
 }
 
 fn bad_encoding(e: &PackError, what: &str) -> bool {
@@ -61,12 +55,11 @@ fn not_a_pack() {
 #[test]
 fn versions() {
     let (p, b) = good();
-    let mut v3 = b.clone();
-    v3[8] = 3;
-    let e = read_sealed(v3);
-    assert_eq!(
-        (e.offset, e.kind),
-        (8, K::UnsupportedVersion { major: 3, minor: 0 })
+    assert_rejected_at(
+        &b,
+        |t| t[8] = 3,
+        8,
+        K::UnsupportedVersion { major: 3, minor: 0 },
     );
     // A newer minor version of major 2 reads: minors only add optional sections.
     let mut v27 = b.clone();
@@ -87,9 +80,7 @@ fn versions() {
 fn huge_counts_in_small_files_are_errors_not_allocations() {
     let (_, b) = good();
     // Section count: the table cannot fit.
-    let mut t = b.clone();
-    put_u32(&mut t, 24, u32::MAX);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u32(t, 24, u32::MAX));
     assert_eq!((e.section, e.offset), (Section::Header, 24));
     assert!(
         matches!(
@@ -105,24 +96,18 @@ fn huge_counts_in_small_files_are_errors_not_allocations() {
     // Vertex and index counts: more than the streams can hold.
     let (_, mesh, _) = entry(&b, b"MESH");
     for (field, count) in [(0, u32::MAX), (4, 0xFFFF_FFFF), (0, 100_000_000)] {
-        let mut t = b.clone();
-        put_u32(&mut t, mesh + field, count);
-        let e = read_sealed(t);
+        let e = read_edited(&b, |t| put_u32(t, mesh + field, count));
         assert_eq!((e.section, e.offset), (Section::Mesh, mesh + field), "{e}");
         assert!(bad_encoding(&e, "count larger than"), "{e}");
     }
     // Rig vertices: more than the mesh has.
     let (_, rig, _) = entry(&b, b"RIG_");
-    let mut t = b.clone();
-    put_u32(&mut t, rig + 80, u32::MAX);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u32(t, rig + 80, u32::MAX));
     assert_eq!((e.section, e.offset), (Section::Rig, rig + 80));
     assert!(matches!(e.kind, K::Invalid(Invalid::TooMany { .. })), "{e}");
     // Metadata parameters.
     let (_, meta, _) = entry(&b, b"META");
-    let mut t = b.clone();
-    put_u32(&mut t, meta + 36, u32::MAX);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u32(t, meta + 36, u32::MAX));
     assert_eq!(e.section, Section::Metadata);
     assert!(matches!(e.kind, K::Length { .. }), "{e}");
     // Sub-mesh count (a varint): far more records than the section holds.
@@ -135,9 +120,7 @@ fn huge_counts_in_small_files_are_errors_not_allocations() {
     assert!(matches!(e.kind, K::Length { .. }), "{e}");
     // Normal corrections: a count no stream of this length holds.
     let (_, nrm, _) = entry(&b, b"VNRM");
-    let mut t = b.clone();
-    put_u32(&mut t, nrm, u32::MAX);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u32(t, nrm, u32::MAX));
     assert_eq!((e.section, e.offset), (Section::Normals, nrm));
     assert!(bad_encoding(&e, "count larger than"), "{e}");
 }
@@ -148,15 +131,11 @@ fn section_table_layout_errors() {
     let (e_pos, vpos, vpos_len) = entry(&b, b"VPOS");
     let (e_nrm, _, _) = entry(&b, b"VNRM");
     // Overlap: the normals claim to start where the positions do.
-    let mut t = b.clone();
-    t[e_nrm + 8..e_nrm + 16].copy_from_slice(&(vpos as u64).to_le_bytes());
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u64(t, e_nrm + 8, vpos as u64));
     assert_eq!((e.section, e.offset), (Section::Table, e_nrm + 8));
     assert!(matches!(e.kind, K::Overlap { .. }), "{e}");
     // Misaligned.
-    let mut t = b.clone();
-    t[e_pos + 8..e_pos + 16].copy_from_slice(&(vpos as u64 + 4).to_le_bytes());
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u64(t, e_pos + 8, vpos as u64 + 4));
     assert_eq!(
         e.kind,
         K::Misaligned {
@@ -164,36 +143,36 @@ fn section_table_layout_errors() {
         }
     );
     // Offset past the end: a gap after the previous section.
-    let mut t = b.clone();
-    t[e_pos + 8..e_pos + 16].copy_from_slice(&(b.len() as u64 + 1600).to_le_bytes());
-    assert!(matches!(read_sealed(t).kind, K::Gap { .. }));
+    assert!(matches!(
+        read_edited(&b, |t| put_u64(t, e_pos + 8, b.len() as u64 + 1600)).kind,
+        K::Gap { .. }
+    ));
     // Length past the end, and a length that overflows offset + length.
     for len in [b.len() as u64, u64::MAX] {
-        let mut t = b.clone();
-        t[e_pos + 16..e_pos + 24].copy_from_slice(&len.to_le_bytes());
-        let e = read_sealed(t);
+        let e = read_edited(&b, |t| put_u64(t, e_pos + 16, len));
         assert_eq!((e.section, e.offset), (Section::Table, e_pos + 16));
         assert!(matches!(e.kind, K::OutOfBounds { .. }), "{e}");
     }
     // A shorter length leaves non-zero bytes outside any section.
-    let mut t = b.clone();
-    t[e_pos + 16..e_pos + 24].copy_from_slice(&(vpos_len as u64 - 16).to_le_bytes());
-    assert!(matches!(read_sealed(t).kind, K::Gap { .. }));
+    assert!(matches!(
+        read_edited(&b, |t| put_u64(t, e_pos + 16, vpos_len as u64 - 16)).kind,
+        K::Gap { .. }
+    ));
     // Reserved bits.
-    let mut t = b.clone();
-    t[e_pos + 4] = 3;
-    assert_eq!(read_sealed(t).kind, K::Reserved { value: 3 });
-    let mut t = b.clone();
-    t[e_pos + 31] = 1;
-    assert_eq!(read_sealed(t).offset, e_pos + 28);
+    assert_eq!(
+        read_edited(&b, |t| t[e_pos + 4] = 3).kind,
+        K::Reserved { value: 3 }
+    );
+    assert_eq!(read_edited(&b, |t| t[e_pos + 31] = 1).offset, e_pos + 28);
     // File size mismatch and trailing bytes.
-    let mut t = b.clone();
-    t.extend_from_slice(&[0; 16]);
-    assert!(matches!(read_sealed(t).kind, K::FileSize { .. }));
+    assert!(matches!(
+        read_edited(&b, |t| t.extend_from_slice(&[0; 16])).kind,
+        K::FileSize { .. }
+    ));
     let mut t = b.clone();
     t.extend_from_slice(&[0; 16]);
     let n = t.len() as u64;
-    t[16..24].copy_from_slice(&n.to_le_bytes());
+    put_u64(&mut t, 16, n);
     let e = read_sealed(t);
     assert_eq!(
         e.kind,
@@ -210,9 +189,7 @@ fn padding_must_be_zero() {
     let (_, sub, sub_len) = entry(&b, b"SUBM");
     let pad = sub + sub_len;
     assert!(pad % 16 != 0, "the sample has padding after the sub-meshes");
-    let mut t = b.clone();
-    t[pad] = 0x55;
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[pad] = 0x55);
     assert_eq!(
         (e.section, e.offset, e.kind),
         (Section::Padding, pad, K::NonZeroPadding { value: 0x55 })
@@ -245,17 +222,15 @@ fn unknown_duplicate_and_missing_sections() {
         )
     );
     // Duplicate.
-    let mut t = b.clone();
-    t[e_lang..e_lang + 4].copy_from_slice(b"META");
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[e_lang..e_lang + 4].copy_from_slice(b"META"));
     assert_eq!((e.section, e.kind), (Section::Table, K::Duplicate));
     // Missing required sections (the normal corrections are optional).
     for (kind, section) in [(b"RIG_", Section::Rig), (b"INDX", Section::Indices)] {
         let (e_at, _, _) = entry(&b, kind);
-        let mut t = b.clone();
-        t[e_at] = b'Z';
-        t[e_at + 4] = 0;
-        let e = read_sealed(t);
+        let e = read_edited(&b, |t| {
+            t[e_at] = b'Z';
+            t[e_at + 4] = 0;
+        });
         assert_eq!((e.section, e.kind.clone()), (section, K::Missing));
     }
     let s: Vec<_> = sections_of(&b)
@@ -328,26 +303,23 @@ fn position_grid_errors() {
     let mut t = b.clone();
     let step = f32::from_le_bytes(t[vpos + 12..vpos + 16].try_into().unwrap());
     assert_eq!(step, pack::position_step(1000.0));
-    t[vpos + 12..vpos + 16].copy_from_slice(&(step * 2.0).to_le_bytes());
+    put_f32(&mut t, vpos + 12, step * 2.0);
     let e = read_sealed(t);
     assert_eq!(e.offset, vpos + 12);
     assert!(bad_encoding(&e, "grid step"), "{e}");
     // A non-finite origin.
-    let mut t = b.clone();
-    t[vpos + 4..vpos + 8].copy_from_slice(&f32::NAN.to_le_bytes());
-    assert!(bad_encoding(&read_sealed(t), "not finite"));
+    assert!(bad_encoding(
+        &read_edited(&b, |t| put_f32(t, vpos + 4, f32::NAN)),
+        "not finite"
+    ));
     // More steps than a pack holds.
-    let mut t = b.clone();
-    put_u32(&mut t, vpos + 16, 1 << 24);
     assert!(matches!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| put_u32(t, vpos + 16, 1 << 24)).kind,
         K::Invalid(Invalid::GridTooLarge { axis: 0, .. })
     ));
     // A grid 10 km from the origin: the 10 µm step is finer than f32 holds there.
-    let mut t = b.clone();
-    t[vpos..vpos + 4].copy_from_slice(&10_000.0f32.to_le_bytes());
     assert!(matches!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| put_f32(t, vpos, 10_000.0f32)).kind,
         K::Invalid(Invalid::GridTooFine { .. })
     ));
     // A loose grid: no vertex has the largest code on x any more. (One more step can be
@@ -359,18 +331,14 @@ fn position_grid_errors() {
     assert_eq!(e.section, Section::Positions);
     assert!(bad_encoding(&e, "not tight"), "{e}");
     // A smaller grid than the codes need.
-    let mut t = b.clone();
-    put_u32(&mut t, vpos + 16, max / 2);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u32(t, vpos + 16, max / 2));
     assert!(
         bad_encoding(&e, "outside the grid") || bad_encoding(&e, "not tight"),
         "{e}"
     );
     // Texture coordinates: their step is 2^-14.
     let (_, uv, _) = entry(&b, b"VTEX");
-    let mut t = b.clone();
-    t[uv + 8..uv + 12].copy_from_slice(&(1.0f32 / 4096.0).to_le_bytes());
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_f32(t, uv + 8, 1.0f32 / 4096.0));
     assert_eq!(e.offset, uv + 8);
     assert!(bad_encoding(&e, "grid step"), "{e}");
 }
@@ -470,60 +438,47 @@ fn mesh_and_submesh_errors() {
     let (_, sub, _) = entry(&b, b"SUBM");
     let (_, fram, _) = entry(&b, b"FRAM");
     // An index coding v2 does not define, reserved bytes, an index count not of triangles.
-    let mut t = b.clone();
-    t[mesh + 8] = 1;
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[mesh + 8] = 1);
     assert_eq!(e.offset, mesh + 8);
     assert!(matches!(e.kind, K::BadEncoding { value: 1, .. }), "{e}");
-    let mut t = b.clone();
-    t[mesh + 15] = 1;
-    assert_eq!(read_sealed(t).kind, K::Reserved { value: 1 });
-    let mut t = b.clone();
-    put_u32(&mut t, mesh + 4, p.mesh.indices.len() as u32 - 1);
+    assert_eq!(
+        read_edited(&b, |t| t[mesh + 15] = 1).kind,
+        K::Reserved { value: 1 }
+    );
     assert!(matches!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| put_u32(
+            t,
+            mesh + 4,
+            p.mesh.indices.len() as u32 - 1
+        ))
+        .kind,
         K::Invalid(Invalid::IndexCountNotTriangles { .. })
     ));
     // Sub-meshes: coverage (a vertex more in the first), the role byte, UTF-8.
     // Record 0: vertex count 300 (2-byte varint), index count 1596 (2 bytes), role, name length.
     assert_eq!(&b[sub..sub + 7], &[2, 0xAC, 0x02, 0xBC, 0x0C, 0, 9]);
-    let mut t = b.clone();
-    t[sub + 1] = 0xAD;
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[sub + 1] = 0xAD);
     assert_eq!(e.section, Section::SubMeshes);
     assert!(
         matches!(e.kind, K::Invalid(Invalid::SubMeshCoverage { .. })),
         "{e}"
     );
     for role in [9u8, 0xFF] {
-        let mut t = b.clone();
-        t[sub + 5] = role;
-        let e = read_sealed(t);
-        assert_eq!((e.offset, e.kind), (sub + 5, K::BadRole { value: role }));
+        assert_rejected_at(
+            &b,
+            |t| t[sub + 5] = role,
+            sub + 5,
+            K::BadRole { value: role },
+        );
     }
-    let mut t = b.clone();
-    t[sub + 8] = 0xFF;
-    let e = read_sealed(t);
-    assert_eq!(
-        (e.offset, e.kind),
-        (
-            sub + 8,
-            K::BadUtf8 {
-                what: "sub-mesh name"
-            }
-        )
-    );
+    pack_support::assert_name_utf8_checked(&b, sub + 8);
     // Frame: a reflection is not a rotation; zero scale (the grid step follows the scale, so
     // the positions' check would fail too: the frame is read first).
-    let mut t = b.clone();
-    t[fram..fram + 4].copy_from_slice(&1.0f32.to_le_bytes());
     assert!(matches!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| put_f32(t, fram, 1.0f32)).kind,
         K::Invalid(Invalid::NotARotation { .. }) | K::BadEncoding { .. }
     ));
-    let mut t = b.clone();
-    t[fram + 48..fram + 52].copy_from_slice(&0.0f32.to_le_bytes());
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_f32(t, fram + 48, 0.0f32));
     assert!(
         e.section == Section::Positions || e.offset == fram + 48,
         "{e}"
@@ -552,18 +507,44 @@ fn writer_refuses_invalid_packs() {
         f(&mut q);
         refused(&q)
     };
-    assert_eq!(
-        edit(&|q| q.mesh.positions[3][1] = f32::NAN),
-        Invalid::PositionNotFinite { vertex: 3 }
-    );
+    // The refusals known to the last field, one row each (the row number names a failure).
+    let exact: [(&dyn Fn(&mut HeadPack), Invalid); 7] = [
+        (
+            &|q| q.mesh.positions[3][1] = f32::NAN,
+            Invalid::PositionNotFinite { vertex: 3 },
+        ),
+        (
+            &|q| q.mesh.normals[4] = [1.5, 0.0, 0.0],
+            Invalid::NormalOutOfRange { vertex: 4 },
+        ),
+        (
+            &|q| q.mesh.uvs.as_mut().unwrap()[2][0] = f32::NAN,
+            Invalid::UvNotFinite { vertex: 2 },
+        ),
+        (
+            &|q| q.frame.mm_per_unit = 0.0,
+            Invalid::BadScale { value: 0.0 },
+        ),
+        (
+            &|q| q.frame.origin[2] = f32::INFINITY,
+            Invalid::FrameNotFinite { what: "origin" },
+        ),
+        (
+            &|q| q.rig.mouth_width_mm = 0.0,
+            Invalid::BadMouthWidth { value: 0.0 },
+        ),
+        (
+            &|q| q.rig.tmj[1] = f32::NAN,
+            Invalid::RigNotFinite { what: "TMJ centre" },
+        ),
+    ];
+    for (row, (f, want)) in exact.into_iter().enumerate() {
+        assert_eq!(edit(f), want, "row {row}");
+    }
     assert!(matches!(
         edit(&|q| q.mesh.normals[4] = [0.5, 0.5, 0.0]),
         Invalid::NormalNotUnit { vertex: 4, .. }
     ));
-    assert_eq!(
-        edit(&|q| q.mesh.normals[4] = [1.5, 0.0, 0.0]),
-        Invalid::NormalOutOfRange { vertex: 4 }
-    );
     assert!(matches!(
         edit(&|q| {
             q.mesh.normals.pop();
@@ -579,10 +560,6 @@ fn writer_refuses_invalid_packs() {
         }),
         Invalid::VertexArrayLength { what: "uvs", .. }
     ));
-    assert_eq!(
-        edit(&|q| q.mesh.uvs.as_mut().unwrap()[2][0] = f32::NAN),
-        Invalid::UvNotFinite { vertex: 2 }
-    );
     assert!(matches!(
         edit(&|q| {
             q.mesh.indices.pop();
@@ -638,22 +615,6 @@ fn writer_refuses_invalid_packs() {
         edit(&|q| q.frame.rotation[0][0] = 1.0),
         Invalid::NotARotation { .. }
     ));
-    assert_eq!(
-        edit(&|q| q.frame.mm_per_unit = 0.0),
-        Invalid::BadScale { value: 0.0 }
-    );
-    assert_eq!(
-        edit(&|q| q.frame.origin[2] = f32::INFINITY),
-        Invalid::FrameNotFinite { what: "origin" }
-    );
-    assert_eq!(
-        edit(&|q| q.rig.mouth_width_mm = 0.0),
-        Invalid::BadMouthWidth { value: 0.0 }
-    );
-    assert_eq!(
-        edit(&|q| q.rig.tmj[1] = f32::NAN),
-        Invalid::RigNotFinite { what: "TMJ centre" }
-    );
     assert!(matches!(
         edit(&|q| q.rig.lip_pair[1] = 1 << 20),
         Invalid::LandmarkOutOfRange {

@@ -6,10 +6,11 @@
 
 mod pack_support;
 
-use pack_support::{content_digest, entry, put_u32, reseal, sample_pack};
-use visema_formats::pack::{
-    self, HeadPack, Invalid, PackError, PackErrorKind as K, PackView, Role, Section,
+use pack_support::{
+    assert_rejected_at, content_digest, entry, put_f32, put_u32, read_edited, read_sealed, reseal,
+    sample_pack,
 };
+use visema_formats::pack::{self, HeadPack, Invalid, PackErrorKind as K, PackView, Role, Section};
 
 const V1_SAMPLE: &[u8] = include_bytes!("data/v1-sample.vpk");
 const V1_MEDIAPIPE: &[u8] = include_bytes!("data/v1-mediapipe.vpk");
@@ -22,11 +23,6 @@ const V1_MEDIAPIPE_DIGEST: u64 = 0x4c48_7324_39b5_e362;
 /// The v1 sample and the pack it was written from.
 fn good() -> (HeadPack, Vec<u8>) {
     (sample_pack(9, 7, true, 2), V1_SAMPLE.to_vec())
-}
-
-fn read_sealed(mut b: Vec<u8>) -> PackError {
-    reseal(&mut b);
-    pack::read(&b).expect_err("hostile file accepted")
 }
 
 #[test]
@@ -115,12 +111,11 @@ fn v1_versions() {
     assert_eq!(content_digest(&pack::read(&v17).unwrap()), V1_SAMPLE_DIGEST);
     assert_eq!(PackView::open(&v17).unwrap().version(), (1, 7));
     // Major 3 is unknown.
-    let mut v3 = b.clone();
-    v3[8] = 3;
-    let e = read_sealed(v3);
-    assert_eq!(
-        (e.offset, e.kind),
-        (8, K::UnsupportedVersion { major: 3, minor: 0 })
+    assert_rejected_at(
+        &b,
+        |t| t[8] = 3,
+        8,
+        K::UnsupportedVersion { major: 3, minor: 0 },
     );
     let _ = p;
 }
@@ -132,9 +127,7 @@ fn v1_huge_counts_in_small_files_are_errors_not_allocations() {
     // Vertex count: the positions section is far too short.
     let (_, mesh, _) = entry(&b, b"MESH");
     let (_, vpos, vpos_len) = entry(&b, b"VPOS");
-    let mut t = b.clone();
-    put_u32(&mut t, mesh, u32::MAX);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u32(t, mesh, u32::MAX));
     assert_eq!((e.section, e.offset), (Section::Positions, vpos));
     assert_eq!(
         e.kind,
@@ -159,9 +152,7 @@ fn v1_huge_counts_in_small_files_are_errors_not_allocations() {
         (b"SUBM", 8 + 16, Section::SubMeshes),
     ] {
         let (_, off, _) = entry(&b, kind);
-        let mut t = b.clone();
-        put_u32(&mut t, off + field, u32::MAX);
-        let e = read_sealed(t);
+        let e = read_edited(&b, |t| put_u32(t, off + field, u32::MAX));
         assert_eq!(e.section, section, "{e}");
         assert!(matches!(e.kind, K::Length { .. }), "{e}");
     }
@@ -176,9 +167,7 @@ fn v1_padding_must_be_zero() {
     let (_, vpos, vpos_len) = entry(&b, b"VPOS");
     let pad = vpos + vpos_len;
     assert!(pad % 16 != 0, "the sample has padding after the positions");
-    let mut t = b.clone();
-    t[pad] = 0x55;
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[pad] = 0x55);
     assert_eq!(
         (e.section, e.offset, e.kind),
         (Section::Padding, pad, K::NonZeroPadding { value: 0x55 })
@@ -243,10 +232,10 @@ fn v1_rig_content_errors() {
         )
     );
     // An over-long varint (a trailing zero group).
-    let mut t = b.clone();
-    t[rec(0)] |= 0x80;
-    t[rec(0) + 1] = 0;
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| {
+        t[rec(0)] |= 0x80;
+        t[rec(0) + 1] = 0;
+    });
     assert_eq!(e.offset, rec(0));
     assert!(matches!(e.kind, K::BadEncoding { .. }), "{e}");
     // Both lips: add the lower flag to a record with the upper one.
@@ -254,39 +243,36 @@ fn v1_rig_content_errors() {
         .iter()
         .position(|r| r.1 & 1 != 0 && b[r.0] & 0x80 == 0)
         .unwrap();
-    let mut t = b.clone();
-    t[rec(k)] |= 2;
-    let e = read_sealed(t);
-    assert_eq!(
-        (e.offset, e.kind),
-        (
-            rec(k),
-            K::Invalid(Invalid::RigBothLips {
-                entry: k,
-                index: p.rig.vertices[k].index
-            })
-        )
+    assert_rejected_at(
+        &b,
+        |t| t[rec(k)] |= 2,
+        rec(k),
+        K::Invalid(Invalid::RigBothLips {
+            entry: k,
+            index: p.rig.vertices[k].index,
+        }),
     );
     // A flagged field stored as zero is not canonical; side = -32768 is outside snorm16.
     let k = recs
         .iter()
         .position(|r| r.1 == 8 + 4 + 16 && b[r.0] & 0x80 == 0)
         .unwrap();
-    let mut t = b.clone();
-    t[rec(k) + 1..rec(k) + 3].fill(0);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[rec(k) + 1..rec(k) + 3].fill(0));
     assert_eq!(e.offset, rec(k) + 1);
     assert!(matches!(e.kind, K::BadEncoding { .. }), "{e}");
-    let mut t = b.clone();
-    t[rec(k) + 5..rec(k) + 7].copy_from_slice(&i16::MIN.to_le_bytes());
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| {
+        t[rec(k) + 5..rec(k) + 7].copy_from_slice(&i16::MIN.to_le_bytes())
+    });
     assert_eq!(e.offset, rec(k) + 5);
     assert!(matches!(e.kind, K::QuantOutOfRange { .. }));
     // Reserved flag bits do not exist: a record count larger than the records is a length error.
-    let mut t = b.clone();
-    put_u32(&mut t, rig + 80, p.rig.vertices.len() as u32 + 1);
     assert!(matches!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| put_u32(
+            t,
+            rig + 80,
+            p.rig.vertices.len() as u32 + 1
+        ))
+        .kind,
         K::Truncated { .. } | K::Length { .. }
     ));
     // The rig's header fields (the same layout in v1 and v2).
@@ -304,26 +290,23 @@ fn v1_mesh_content_errors() {
     let (_, sub, _) = entry(&b, b"SUBM");
     let (_, fram, _) = entry(&b, b"FRAM");
     // NaN bounds; min > max.
-    let mut t = b.clone();
-    t[mesh + 16..mesh + 20].copy_from_slice(&f32::NAN.to_le_bytes());
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_f32(t, mesh + 16, f32::NAN));
     assert_eq!(e.offset, mesh + 16);
     assert!(matches!(
         e.kind,
         K::Invalid(Invalid::BadBounds { axis: 1, .. })
     ));
-    let mut t = b.clone();
-    t[mesh + 12..mesh + 16].copy_from_slice(&10.0f32.to_le_bytes());
     assert!(matches!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| put_f32(t, mesh + 12, 10.0f32)).kind,
         K::Invalid(Invalid::BadBounds { axis: 0, .. })
     ));
     // A box whose steps are finer than f32 can hold (10 km away, a few mm wide).
-    let mut t = b.clone();
-    t[mesh + 12..mesh + 16].copy_from_slice(&10_000.0f32.to_le_bytes());
-    t[mesh + 24..mesh + 28].copy_from_slice(&10_000.01f32.to_le_bytes());
     assert!(matches!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| {
+            put_f32(t, mesh + 12, 10_000.0f32);
+            put_f32(t, mesh + 24, 10_000.01f32);
+        })
+        .kind,
         K::Invalid(Invalid::IllConditionedAxis { axis: 0, .. })
     ));
     // A loose box: no vertex reaches the maximum of x any more.
@@ -347,22 +330,18 @@ fn v1_mesh_content_errors() {
         )
     );
     // An index coding v1 does not define.
-    let mut t = b.clone();
-    t[mesh + 8] = 4;
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[mesh + 8] = 4);
     assert_eq!(e.offset, mesh + 8);
     assert!(matches!(e.kind, K::BadEncoding { value: 4, .. }), "{e}");
     // Octahedral normal code -32768 (every other code pair decodes to a unit normal).
-    let mut t = b.clone();
-    t[nrm + 4 * 5 + 2..nrm + 4 * 5 + 4].copy_from_slice(&i16::MIN.to_le_bytes());
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| {
+        t[nrm + 4 * 5 + 2..nrm + 4 * 5 + 4].copy_from_slice(&i16::MIN.to_le_bytes())
+    });
     assert_eq!(e.offset, nrm + 4 * 5 + 2);
     assert!(matches!(e.kind, K::QuantOutOfRange { .. }), "{e}");
     // Non-finite UV.
-    let mut t = b.clone();
-    t[uv + 8 * 3 + 4..uv + 8 * 3 + 8].copy_from_slice(&f32::INFINITY.to_le_bytes());
     assert_eq!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| put_f32(t, uv + 8 * 3 + 4, f32::INFINITY)).kind,
         K::Invalid(Invalid::UvNotFinite { vertex: 3 })
     );
     // An index of the skin pointing into the teeth sub-mesh.
@@ -372,9 +351,7 @@ fn v1_mesh_content_errors() {
     // codes then run one byte longer, which the check stops before.
     assert!((1..64).contains(&teeth));
     let z = 2 * teeth;
-    let mut t = b.clone();
-    t[idx..idx + 2].copy_from_slice(&[0x0F, z as u8]);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[idx..idx + 2].copy_from_slice(&[0x0F, z as u8]));
     assert_eq!(e.offset, idx);
     assert!(
         matches!(
@@ -388,16 +365,12 @@ fn v1_mesh_content_errors() {
         "{e}"
     );
     // A FIFO slot that nothing has filled yet (the first code of the sub-mesh).
-    let mut t = b.clone();
-    t[idx] = 0x03;
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| t[idx] = 0x03);
     assert_eq!(e.offset, idx);
     assert!(matches!(e.kind, K::BadEncoding { value: 3, .. }), "{e}");
     // Sub-mesh coverage: the second sub-mesh starts one vertex late.
     let rec1 = sub + 8 + 24;
-    let mut t = b.clone();
-    put_u32(&mut t, rec1, teeth + 1);
-    let e = read_sealed(t);
+    let e = read_edited(&b, |t| put_u32(t, rec1, teeth + 1));
     assert_eq!(e.offset, rec1);
     assert!(matches!(
         e.kind,
@@ -405,36 +378,23 @@ fn v1_mesh_content_errors() {
     ));
     // Role and UTF-8: v1 has roles 0..=5 only (6..=8 came with v2).
     for role in [6u8, 9] {
-        let mut t = b.clone();
-        t[rec1 + 20] = role;
-        assert_eq!(read_sealed(t).kind, K::BadRole { value: role });
+        assert_eq!(
+            read_edited(&b, |t| t[rec1 + 20] = role).kind,
+            K::BadRole { value: role }
+        );
     }
     let name_at = sub + 8 + 24 * 2;
-    let mut t = b.clone();
-    t[name_at + 1] = 0xFF;
-    let e = read_sealed(t);
-    assert_eq!(
-        (e.offset, e.kind),
-        (
-            name_at + 1,
-            K::BadUtf8 {
-                what: "sub-mesh name"
-            }
-        )
-    );
+    pack_support::assert_name_utf8_checked(&b, name_at + 1);
     // Frame: a reflection is not a rotation; zero scale.
-    let mut t = b.clone();
-    t[fram..fram + 4].copy_from_slice(&1.0f32.to_le_bytes());
     assert!(matches!(
-        read_sealed(t).kind,
+        read_edited(&b, |t| put_f32(t, fram, 1.0f32)).kind,
         K::Invalid(Invalid::NotARotation { .. })
     ));
-    let mut t = b.clone();
-    t[fram + 48..fram + 52].copy_from_slice(&0.0f32.to_le_bytes());
-    let e = read_sealed(t);
-    assert_eq!(
-        (e.offset, e.kind),
-        (fram + 48, K::Invalid(Invalid::BadScale { value: 0.0 }))
+    assert_rejected_at(
+        &b,
+        |t| put_f32(t, fram + 48, 0.0f32),
+        fram + 48,
+        K::Invalid(Invalid::BadScale { value: 0.0 }),
     );
 }
 

@@ -383,8 +383,60 @@ pub fn entry(b: &[u8], kind: &[u8; 4]) -> (usize, usize, usize) {
     panic!("no section {kind:?}");
 }
 
+/// Reads a hostile file after re-sealing its checksums (so the content checks behind them are
+/// reached) and returns the error it must give.
+#[track_caller]
+pub fn read_sealed(mut b: Vec<u8>) -> visema_formats::pack::PackError {
+    reseal(&mut b);
+    match visema_formats::pack::read(&b) {
+        Ok(_) => panic!("hostile file accepted"),
+        Err(e) => e,
+    }
+}
+
+/// A copy of `b` changed by `edit`, re-sealed and read: the error it must give.
+#[track_caller]
+pub fn read_edited(b: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> visema_formats::pack::PackError {
+    let mut t = b.to_vec();
+    edit(&mut t);
+    read_sealed(t)
+}
+
+/// Asserts that a copy of `b` changed by `edit` (re-sealed) is refused with `kind`, located at
+/// byte `offset`.
+#[track_caller]
+pub fn assert_rejected_at(
+    b: &[u8],
+    edit: impl FnOnce(&mut Vec<u8>),
+    offset: usize,
+    kind: visema_formats::pack::PackErrorKind,
+) {
+    let e = read_edited(b, edit);
+    assert_eq!((e.offset, &e.kind), (offset, &kind), "{e}");
+}
+
+/// Asserts that a sub-mesh name whose byte `at` (absolute) is made 0xFF, never valid UTF-8, is
+/// refused at that byte (v1 and v2 alike).
+#[track_caller]
+pub fn assert_name_utf8_checked(b: &[u8], at: usize) {
+    let kind = visema_formats::pack::PackErrorKind::BadUtf8 {
+        what: "sub-mesh name",
+    };
+    assert_rejected_at(b, |t| t[at] = 0xFF, at, kind);
+}
+
 /// Overwrites 4 bytes at `at` with `v` (little-endian).
 pub fn put_u32(b: &mut [u8], at: usize, v: u32) {
+    b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+}
+
+/// Overwrites 8 bytes at `at` with `v` (little-endian).
+pub fn put_u64(b: &mut [u8], at: usize, v: u64) {
+    b[at..at + 8].copy_from_slice(&v.to_le_bytes());
+}
+
+/// Overwrites 4 bytes at `at` with the bits of `v` (little-endian).
+pub fn put_f32(b: &mut [u8], at: usize, v: f32) {
     b[at..at + 4].copy_from_slice(&v.to_le_bytes());
 }
 
@@ -548,35 +600,25 @@ pub fn with_section(b: &[u8], kind: &[u8; 4], edit: impl FnOnce(&mut Vec<u8>)) -
 /// The metadata checks of a pack written from [`sample_pack`] (the same `META` layout in v1 and
 /// v2): unsorted keys, invalid UTF-8 and a wrong parameter count are located errors.
 pub fn assert_metadata_errors(b: &[u8]) {
-    use visema_formats::pack::{self, Invalid, PackErrorKind as K, Section};
-    let read_sealed = |mut t: Vec<u8>| {
-        reseal(&mut t);
-        match pack::read(&t) {
-            Ok(_) => panic!("hostile metadata accepted"),
-            Err(e) => e,
-        }
-    };
+    use visema_formats::pack::{Invalid, PackErrorKind as K, Section};
     let (_, meta, len) = entry(b, b"META");
     let tool_len = u32_at(b, meta + 32).unwrap() as usize;
     // Params: "jaw.band_mm", "lips.inner_mm", ... make the second key sort before the first.
     let second = meta + 40 + tool_len + 8 + 11 + 1;
     assert_eq!(&b[second + 8..second + 8 + 4], b"lips");
-    let mut t = b.to_vec();
-    t[second + 8] = b'a';
-    let e = read_sealed(t);
+    let e = read_edited(b, |t| t[second + 8] = b'a');
     assert_eq!(e.offset, second);
     assert!(matches!(
         e.kind,
         K::Invalid(Invalid::ParamsNotSorted { entry: 1, .. })
     ));
     // Invalid UTF-8 in the tool name.
-    let mut t = b.to_vec();
-    t[meta + 40] = 0xC0;
-    assert_eq!(read_sealed(t).kind, K::BadUtf8 { what: "tool name" });
+    assert_eq!(
+        read_edited(b, |t| t[meta + 40] = 0xC0).kind,
+        K::BadUtf8 { what: "tool name" }
+    );
     // Fewer parameters than stored: trailing bytes inside the section.
-    let mut t = b.to_vec();
-    put_u32(&mut t, meta + 36, 2);
-    let e = read_sealed(t);
+    let e = read_edited(b, |t| put_u32(t, meta + 36, 2));
     assert_eq!(e.section, Section::Metadata);
     assert!(matches!(e.kind, K::Length { actual, .. } if actual == len as u64));
 }
@@ -584,37 +626,26 @@ pub fn assert_metadata_errors(b: &[u8]) {
 /// The rig header checks of a pack of `n` vertices (the same `RIG_` header fields in v1 and
 /// v2): a landmark out of range, a negative mouth width and a NaN point are located errors.
 pub fn assert_rig_header_errors(b: &[u8], n: usize) {
-    use visema_formats::pack::{self, Invalid, PackErrorKind as K};
-    let read_sealed = |mut t: Vec<u8>| {
-        reseal(&mut t);
-        match pack::read(&t) {
-            Ok(_) => panic!("hostile rig header accepted"),
-            Err(e) => e,
-        }
-    };
+    use visema_formats::pack::{Invalid, PackErrorKind as K};
     let (_, rig, _) = entry(b, b"RIG_");
-    let mut t = b.to_vec();
-    put_u32(&mut t, rig + 72, n as u32);
-    let e = read_sealed(t);
-    assert_eq!(
-        (e.offset, e.kind),
-        (
-            rig + 72,
-            K::Invalid(Invalid::LandmarkOutOfRange {
-                what: "right corner",
-                index: n as u32,
-                vertices: n
-            })
-        )
+    assert_rejected_at(
+        b,
+        |t| put_u32(t, rig + 72, n as u32),
+        rig + 72,
+        K::Invalid(Invalid::LandmarkOutOfRange {
+            what: "right corner",
+            index: n as u32,
+            vertices: n,
+        }),
     );
-    let mut t = b.to_vec();
-    t[rig + 76..rig + 80].copy_from_slice(&(-1.0f32).to_le_bytes());
-    assert_eq!(read_sealed(t).offset, rig + 76);
-    let mut t = b.to_vec();
-    t[rig + 40..rig + 44].copy_from_slice(&f32::NAN.to_le_bytes());
-    let e = read_sealed(t);
     assert_eq!(
-        (e.offset, e.kind),
-        (rig + 36, K::Invalid(Invalid::RigNotFinite { what: "P4" }))
+        read_edited(b, |t| put_f32(t, rig + 76, -1.0f32)).offset,
+        rig + 76
+    );
+    assert_rejected_at(
+        b,
+        |t| put_f32(t, rig + 40, f32::NAN),
+        rig + 36,
+        K::Invalid(Invalid::RigNotFinite { what: "P4" }),
     );
 }
