@@ -7,29 +7,11 @@
 mod transcript_support;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use transcript_support::Rng;
+use transcript_support::{Rng, assert_valid_times, read, read_tier, seg};
 use visema_formats::phone::{self, Alphabet, MapError, MapOptions, MapWarning};
 use visema_formats::transcript::{
-    self, ErrorKind, Format, ReadOptions, Segment, Transcript, TranscriptError,
+    self, ErrorKind, Format, ReadOptions, Transcript, TranscriptError,
 };
-
-fn read(name: &str, text: &str) -> Result<Transcript, TranscriptError> {
-    transcript::read(text.as_bytes(), &ReadOptions::new(name))
-}
-
-fn read_tier(name: &str, text: &str, tier: &str) -> Result<Transcript, TranscriptError> {
-    let mut o = ReadOptions::new(name);
-    o.tier = Some(tier.into());
-    transcript::read(text.as_bytes(), &o)
-}
-
-fn seg(start: f64, end: f64, label: &str) -> Segment {
-    Segment {
-        start,
-        end,
-        label: label.into(),
-    }
-}
 
 /// "I saw the cat." aligned by Gentle: "saw" was not found in the audio (no times), a pause
 /// lies between "I" (ends 0.27 s) and "the" (starts 0.50 s).
@@ -586,18 +568,7 @@ fn mutated_fixtures_never_panic_and_what_reads_is_valid() {
             match read_no_panic(name, &b, &case) {
                 Ok(t) => {
                     oks += 1;
-                    for (i, s) in t.segments.iter().enumerate() {
-                        assert!(
-                            s.start.is_finite() && s.start >= 0.0 && s.end >= s.start,
-                            "{case}: segment {i} {s:?}"
-                        );
-                        if i > 0 {
-                            assert!(
-                                s.start >= t.segments[i - 1].end - 1e-9,
-                                "{case}: overlap at {i}"
-                            );
-                        }
-                    }
+                    assert_valid_times(&t, &case);
                     let lenient = MapOptions {
                         alphabet: None,
                         lenient: true,

@@ -261,23 +261,19 @@ fn formats_are_detected_from_content_and_extension() {
     let lab = std::fs::read(dir.join("hts-lab-en/arctic_a0009_phone.lab")).expect("read");
     let tsv = std::fs::read(dir.join("espeak-ptbr/ptbr01.tsv")).expect("read");
     let u16 = std::fs::read(dir.join("praatio-en/mary_longfile.TextGrid")).expect("read");
-    assert_eq!(
-        transcript::detect_format(&tg, "no_extension"),
-        Some(Format::TextGrid)
-    );
-    assert_eq!(
-        transcript::detect_format(&u16, "x.txt"),
-        Some(Format::TextGrid)
-    );
-    assert_eq!(transcript::detect_format(&lab, "x"), Some(Format::HtkLab));
-    assert_eq!(
-        transcript::detect_format(&tsv, "x"),
-        Some(Format::Delimited)
-    );
-    assert_eq!(
-        transcript::detect_format(&lab, "x.lab"),
-        Some(Format::HtkLab)
-    );
+    for (what, bytes, name, want) in [
+        ("ptbr01.TextGrid", &tg, "no_extension", Format::TextGrid),
+        ("mary_longfile.TextGrid", &u16, "x.txt", Format::TextGrid),
+        ("arctic_a0009_phone.lab", &lab, "x", Format::HtkLab),
+        ("ptbr01.tsv", &tsv, "x", Format::Delimited),
+        ("arctic_a0009_phone.lab", &lab, "x.lab", Format::HtkLab),
+    ] {
+        assert_eq!(
+            transcript::detect_format(bytes, name),
+            Some(want),
+            "{what} named {name:?}"
+        );
+    }
     // Content without a name reads the same as with its name.
     let a = transcript::read(&lab, &ReadOptions::new("")).expect("lab");
     assert_eq!(a.segments.len(), 40);

@@ -1,21 +1,10 @@
 //! Each reader on small in-test fixtures: what it accepts, and the error (with file, line and
 //! column) for each kind of bad input. No shared data needed.
 
-use visema_formats::transcript::{
-    self, ErrorKind, Format, ReadOptions, Segment, TimeUnit, Transcript,
-};
+mod transcript_support;
 
-fn read(name: &str, text: &str) -> Result<Transcript, transcript::TranscriptError> {
-    transcript::read(text.as_bytes(), &ReadOptions::new(name))
-}
-
-fn seg(start: f64, end: f64, label: &str) -> Segment {
-    Segment {
-        start,
-        end,
-        label: label.into(),
-    }
-}
+use transcript_support::{read, seg};
+use visema_formats::transcript::{self, ErrorKind, Format, ReadOptions, TimeUnit, Transcript};
 
 const LONG: &str = "File type = \"ooTextFile\"
 Object class = \"TextGrid\"

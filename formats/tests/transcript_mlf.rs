@@ -4,9 +4,9 @@
 
 mod transcript_support;
 
-use transcript_support::Rng;
+use transcript_support::{Rng, assert_valid_times, seg};
 use visema_formats::transcript::{
-    self, ErrorKind, Format, ReadOptions, Segment, Transcript, TranscriptError,
+    self, ErrorKind, Format, ReadOptions, Transcript, TranscriptError,
 };
 
 /// Three entries as HVite writes them: state level with scores and the model name on the
@@ -228,27 +228,12 @@ fn pasted_mlfs_and_detection_by_content_and_extension() {
     assert_eq!(t.segments[1], seg(0.2, 0.35, "b"));
 }
 
-fn seg(start: f64, end: f64, label: &str) -> Segment {
-    Segment {
-        start,
-        end,
-        label: label.into(),
-    }
-}
-
 /// Whatever reads is a valid transcript; whatever fails names the file.
 fn check(bytes: &[u8], item: Option<&str>, case: &str) {
     let r = std::panic::catch_unwind(|| transcript::read(bytes, &opts(item)));
     match r {
         Err(_) => panic!("{case}: panicked"),
-        Ok(Ok(t)) => {
-            for (i, s) in t.segments.iter().enumerate() {
-                assert!(s.start.is_finite() && s.end >= s.start, "{case}: {i}");
-                if i > 0 {
-                    assert!(s.start >= t.segments[i - 1].end - 1e-9, "{case}: {i}");
-                }
-            }
-        }
+        Ok(Ok(t)) => assert_valid_times(&t, case),
         Ok(Err(e)) => assert!(e.to_string().starts_with("align.mlf"), "{case}: {e}"),
     }
 }

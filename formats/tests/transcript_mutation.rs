@@ -9,7 +9,7 @@ mod transcript_support;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
-use transcript_support::Rng;
+use transcript_support::{Rng, assert_valid_times};
 use visema_formats::phone::{self, MapOptions};
 use visema_formats::transcript::{self, ErrorKind, ReadOptions, Transcript};
 
@@ -95,15 +95,18 @@ fn numbers(b: &[u8]) -> Vec<(usize, usize)> {
     out
 }
 
-fn line_starts(b: &[u8]) -> Vec<usize> {
-    std::iter::once(0)
+/// A line of `b` picked by `rng`: its byte range, with its newline (the last line may have none).
+fn random_line(rng: &mut Rng, b: &[u8]) -> (usize, usize) {
+    let ls: Vec<usize> = std::iter::once(0)
         .chain(
             b.iter()
                 .enumerate()
                 .filter(|(_, c)| **c == b'\n')
                 .map(|(i, _)| i + 1),
         )
-        .collect()
+        .collect();
+    let k = rng.below(ls.len());
+    (ls[k], ls.get(k + 1).copied().unwrap_or(b.len()))
 }
 
 /// One mutation; returns the new bytes and whether it is a structural break that must fail.
@@ -157,18 +160,12 @@ fn mutate(rng: &mut Rng, name: &str, src: &[u8]) -> (Vec<u8>, &'static str, bool
             (b, "swapped numbers", false)
         }
         5 => {
-            let ls = line_starts(&b);
-            let k = rng.below(ls.len());
-            let s = ls[k];
-            let e = ls.get(k + 1).copied().unwrap_or(b.len());
+            let (s, e) = random_line(rng, &b);
             b.drain(s..e);
             (b, "deleted line", false)
         }
         6 => {
-            let ls = line_starts(&b);
-            let k = rng.below(ls.len());
-            let s = ls[k];
-            let e = ls.get(k + 1).copied().unwrap_or(b.len());
+            let (s, e) = random_line(rng, &b);
             let line = b[s..e].to_vec();
             b.splice(e..e, line);
             (b, "duplicated line", false)
@@ -198,18 +195,7 @@ fn positionless(k: &ErrorKind) -> bool {
 }
 
 fn check_valid(t: &Transcript, case: &str) {
-    for (i, s) in t.segments.iter().enumerate() {
-        assert!(
-            s.start.is_finite() && s.end.is_finite() && s.start >= 0.0 && s.end >= s.start,
-            "{case}: segment {i}"
-        );
-        if i > 0 {
-            assert!(
-                s.start >= t.segments[i - 1].end - 1e-9,
-                "{case}: overlap at {i}"
-            );
-        }
-    }
+    assert_valid_times(t, case);
     let seq = phone::map_transcript_with(
         t,
         &MapOptions {

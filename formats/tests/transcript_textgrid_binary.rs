@@ -8,10 +8,12 @@
 
 mod transcript_support;
 
+use transcript_support::{assert_valid_times, seg};
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use visema_formats::transcript::{
-    self, ErrorKind, Format, ReadOptions, Segment, Transcript, TranscriptError,
+    self, ErrorKind, Format, ReadOptions, Transcript, TranscriptError,
 };
 
 /// Praat runs here, or what is missing.
@@ -180,6 +182,16 @@ fn i32be(out: &mut Vec<u8>, v: i32) {
     out.extend_from_slice(&v.to_be_bytes());
 }
 
+/// A tier's header: its class, its name, its time span (0 to 0.5 s, the grid's) and how many
+/// intervals or points follow.
+fn tier_header(out: &mut Vec<u8>, class: &str, name: &str, count: i32) {
+    w8(out, class);
+    w16(out, name);
+    f64be(out, 0.0);
+    f64be(out, 0.5);
+    i32be(out, count);
+}
+
 /// A TextGrid with a word tier, a point tier and a phone tier (not first, to test the
 /// choice), whose labels need UTF-16: a combining tilde and a character beyond U+FFFF.
 fn hand_made() -> Vec<u8> {
@@ -190,28 +202,16 @@ fn hand_made() -> Vec<u8> {
     b.push(1);
     i32be(&mut b, 3);
     // Tier 1: words.
-    w8(&mut b, "IntervalTier");
-    w16(&mut b, "words");
-    f64be(&mut b, 0.0);
-    f64be(&mut b, 0.5);
-    i32be(&mut b, 1);
+    tier_header(&mut b, "IntervalTier", "words", 1);
     f64be(&mut b, 0.0);
     f64be(&mut b, 0.5);
     w16(&mut b, "mãe");
     // Tier 2: points.
-    w8(&mut b, "TextTier");
-    w16(&mut b, "accents");
-    f64be(&mut b, 0.0);
-    f64be(&mut b, 0.5);
-    i32be(&mut b, 1);
+    tier_header(&mut b, "TextTier", "accents", 1);
     f64be(&mut b, 0.25);
     w16(&mut b, "H*");
     // Tier 3: phones.
-    w8(&mut b, "IntervalTier");
-    w16(&mut b, "phones");
-    f64be(&mut b, 0.0);
-    f64be(&mut b, 0.5);
-    i32be(&mut b, 4);
+    tier_header(&mut b, "IntervalTier", "phones", 4);
     for (s, e, l) in [
         (0.0, 0.1, "m"),
         (0.1, 0.3, "ɐ̃"),
@@ -223,14 +223,6 @@ fn hand_made() -> Vec<u8> {
         w16(&mut b, l);
     }
     b
-}
-
-fn seg(start: f64, end: f64, label: &str) -> Segment {
-    Segment {
-        start,
-        end,
-        label: label.into(),
-    }
 }
 
 #[test]
@@ -415,14 +407,7 @@ fn byte_mutations_never_panic_and_what_reads_is_valid() {
         let r = std::panic::catch_unwind(|| read(&m, "m.TextGrid", None));
         match r {
             Err(_) => panic!("mutation {i} panicked"),
-            Ok(Ok(t)) => {
-                for (k, s) in t.segments.iter().enumerate() {
-                    assert!(s.start.is_finite() && s.start >= 0.0 && s.end >= s.start);
-                    if k > 0 {
-                        assert!(s.start >= t.segments[k - 1].end - 1e-9, "mutation {i}");
-                    }
-                }
-            }
+            Ok(Ok(t)) => assert_valid_times(&t, &format!("mutation {i}")),
             Ok(Err(e)) => assert!(e.to_string().starts_with("m.TextGrid"), "{e}"),
         }
     }

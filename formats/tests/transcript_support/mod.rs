@@ -1,9 +1,11 @@
-//! What the transcript tests share: a deterministic PRNG for mutation loops and the path of
-//! the real transcriptions vendored in `testdata/phones`.
+//! What the transcript tests share: a deterministic PRNG for mutation loops, the path of the
+//! real transcriptions vendored in `testdata/phones`, reading a fixture string, building the
+//! segments a test expects, and the check every transcript that reads must pass.
 
 #![allow(dead_code, reason = "each test file uses the part it needs")]
 
 use std::path::PathBuf;
+use visema_formats::transcript::{self, ReadOptions, Segment, Transcript, TranscriptError};
 
 /// The tests' deterministic PRNG (SplitMix64), for the mutation loops.
 #[allow(unused_imports, reason = "not every test file uses it")]
@@ -13,4 +15,44 @@ pub use visema_testkit::Rng;
 /// pt-BR, praatio, MFA, HTS), one folder per set with its SOURCE and licence.
 pub fn corpus_phones() -> PathBuf {
     visema_testkit::testdata("phones")
+}
+
+/// Reads the fixture `text` as the file `name` (its extension may decide the format).
+pub fn read(name: &str, text: &str) -> Result<Transcript, TranscriptError> {
+    transcript::read(text.as_bytes(), &ReadOptions::new(name))
+}
+
+/// Reads the tier `tier` of the fixture `text`, as the file `name`.
+pub fn read_tier(name: &str, text: &str, tier: &str) -> Result<Transcript, TranscriptError> {
+    let mut o = ReadOptions::new(name);
+    o.tier = Some(tier.into());
+    transcript::read(text.as_bytes(), &o)
+}
+
+/// The segment `label` from `start` to `end` (s).
+pub fn seg(start: f64, end: f64, label: &str) -> Segment {
+    Segment {
+        start,
+        end,
+        label: label.into(),
+    }
+}
+
+/// Asserts what every transcript a reader returns holds, whatever the input: finite times, no
+/// segment before 0 s or ending before it starts, none starting before the previous one ends
+/// (1 ns of rounding allowed). `case` names the input in a failure.
+#[track_caller]
+pub fn assert_valid_times(t: &Transcript, case: &str) {
+    for (i, s) in t.segments.iter().enumerate() {
+        assert!(
+            s.start.is_finite() && s.end.is_finite() && s.start >= 0.0 && s.end >= s.start,
+            "{case}: segment {i} {s:?}"
+        );
+        if i > 0 {
+            assert!(
+                s.start >= t.segments[i - 1].end - 1e-9,
+                "{case}: overlap at {i}"
+            );
+        }
+    }
 }
