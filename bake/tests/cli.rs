@@ -50,6 +50,23 @@ fn fails(d: &Path, mesh: &Path, extra: &[&str], names: &str) -> String {
     lines[0].to_string()
 }
 
+/// Runs a quiet bake of `mesh` with `extra` arguments into `out`, expecting success.
+fn bakes(mesh: &Path, extra: &[&str], out: &Path) {
+    let st = Command::new(BIN)
+        .arg(mesh)
+        .arg("-q")
+        .args(extra)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(
+        st.status.success(),
+        "{mesh:?} {extra:?}: {}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+}
+
 fn write(d: &Path, name: &str, bytes: &[u8]) -> PathBuf {
     let p = d.join(name);
     std::fs::write(&p, bytes).unwrap();
@@ -156,16 +173,10 @@ fn unit_and_axis_overrides() {
         obj_text(&[("face", turned, faces)], 1.0).as_bytes(),
     );
     fails(&d, &obj, &[], "turned.obj");
-    let st = Command::new(BIN)
-        .arg(&obj)
-        .args(["-q", "--up", "+z", "--forward", "+x", "--unit", "cm", "-o"])
-        .arg(d.join("t.vpk"))
-        .output()
-        .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
+    bakes(
+        &obj,
+        &["--up", "+z", "--forward", "+x", "--unit", "cm"],
+        &d.join("t.vpk"),
     );
     fails(
         &d,
@@ -191,82 +202,85 @@ fn unit_and_axis_overrides() {
 #[test]
 fn bad_inputs_fail_cleanly() {
     let d = scratch("bake-cli-bad");
-    // Missing and unsupported.
+    // Missing.
     fails(&d, &d.join("missing.obj"), &[], "missing.obj");
-    let p = write(&d, "head.stl", b"solid x\nendsolid x\n");
-    fails(&d, &p, &[], "head.stl");
-    // Corrupt glTF, binary and JSON.
-    let p = write(&d, "junk.glb", b"glTF\x02\x00\x00\x00garbage");
-    fails(&d, &p, &[], "junk.glb");
-    let p = write(
-        &d,
-        "junk.gltf",
-        b"{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [",
-    );
-    fails(&d, &p, &[], "junk.gltf");
-    // Corrupt OBJ (names the line).
-    let p = write(&d, "bad.obj", b"v 0 0 0\nv 1 0 0\nv 0 x 0\nf 1 2 3\n");
-    let line = fails(&d, &p, &[], "bad.obj");
-    assert!(line.contains("line 3"), "{line}");
-    let p = write(&d, "badface.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
-    fails(&d, &p, &[], "badface.obj");
-    // No triangles.
-    let p = write(&d, "points.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n");
-    let line = fails(&d, &p, &[], "points.obj");
-    assert!(line.contains("no triangles"), "{line}");
-    // NaN and infinite coordinates.
-    let p = write(&d, "nan.obj", b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
-    let line = fails(&d, &p, &[], "nan.obj");
-    assert!(line.contains("NaN"), "{line}");
-    let p = write(&d, "inf.obj", b"v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n");
-    fails(&d, &p, &[], "inf.obj");
-    // Degenerate heads: flat, and a point.
-    let p = write(
-        &d,
-        "flat.obj",
-        b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n",
-    );
-    let line = fails(&d, &p, &[], "flat.obj");
-    assert!(line.contains("degenerate"), "{line}");
-    let p = write(&d, "point.obj", b"v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n");
-    fails(&d, &p, &[], "point.obj");
-    let p = write(
-        &d,
-        "huge.obj",
-        b"v 0 0 0\nv 3e38 0 0\nv 0 3e38 0\nv 0 0 3e38\nf 1 2 3\nf 1 3 4\nf 1 2 4\n",
-    );
-    fails(&d, &p, &[], "huge.obj");
     // No mouth: a smooth ellipsoid.
     let (v, f) = cuboid([0.0, 0.0, 0.0], [70.0, 100.0, 90.0]);
-    let p = write(&d, "box.obj", obj_text(&[("head", v, f)], 1.0).as_bytes());
-    fails(&d, &p, &[], "box.obj");
+    let cube = obj_text(&[("head", v, f)], 1.0);
     let (mut v, f) = ellipsoid_head(Mouth::Crease, false);
     // Flatten the features away: a plain egg.
     for (k, q) in v.iter_mut().enumerate() {
         let n = ellipsoid_head_dir(k);
         *q = [75.0 * n[0], 105.0 * n[1], 90.0 * n[2]];
     }
-    let p = write(&d, "egg.obj", obj_text(&[("head", v, f)], 1.0).as_bytes());
-    let line = fails(&d, &p, &[], "egg.obj");
-    assert!(
-        line.contains("mouth") || line.contains("landmark"),
-        "{line}"
-    );
+    let egg = obj_text(&[("head", v, f)], 1.0);
     // Absurd count: an accessor claiming a billion vertices in a 36-byte buffer.
     let gltf = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
         "meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],
         "accessors":[{"bufferView":0,"componentType":5126,"count":1000000000,"type":"VEC3","min":[0,0,0],"max":[1,1,1]}],
         "bufferViews":[{"buffer":0,"byteLength":36}],
         "buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]}"#;
-    let p = write(&d, "huge.gltf", gltf.as_bytes());
-    fails(&d, &p, &[], "huge.gltf");
     // External buffer that is missing.
-    let gltf = gltf.replace(
+    let ext = gltf.replace(
         "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA",
         "missing.bin",
     );
-    let p = write(&d, "ext.gltf", gltf.as_bytes());
-    fails(&d, &p, &[], "ext.gltf");
+    // (file, its bytes, words of which the line must hold one besides the file's name)
+    let cases: [(&str, &[u8], &[&str]); 15] = [
+        // Unsupported.
+        ("head.stl", b"solid x\nendsolid x\n", &[]),
+        // Corrupt glTF, binary and JSON.
+        ("junk.glb", b"glTF\x02\x00\x00\x00garbage", &[]),
+        (
+            "junk.gltf",
+            b"{\"asset\": {\"version\": \"2.0\"}, \"meshes\": [",
+            &[],
+        ),
+        // Corrupt OBJ (names the line).
+        (
+            "bad.obj",
+            b"v 0 0 0\nv 1 0 0\nv 0 x 0\nf 1 2 3\n",
+            &["line 3"],
+        ),
+        ("badface.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", &[]),
+        // No triangles.
+        (
+            "points.obj",
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\n",
+            &["no triangles"],
+        ),
+        // NaN and infinite coordinates.
+        (
+            "nan.obj",
+            b"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+            &["NaN"],
+        ),
+        ("inf.obj", b"v 0 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n", &[]),
+        // Degenerate heads: flat, and a point.
+        (
+            "flat.obj",
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n",
+            &["degenerate"],
+        ),
+        ("point.obj", b"v 1 1 1\nv 1 1 1\nv 1 1 1\nf 1 2 3\n", &[]),
+        (
+            "huge.obj",
+            b"v 0 0 0\nv 3e38 0 0\nv 0 3e38 0\nv 0 0 3e38\nf 1 2 3\nf 1 3 4\nf 1 2 4\n",
+            &[],
+        ),
+        ("box.obj", cube.as_bytes(), &[]),
+        ("egg.obj", egg.as_bytes(), &["mouth", "landmark"]),
+        ("huge.gltf", gltf.as_bytes(), &[]),
+        ("ext.gltf", ext.as_bytes(), &[]),
+    ];
+    for (name, bytes, says) in cases {
+        let p = write(&d, name, bytes);
+        let line = fails(&d, &p, &[], name);
+        assert!(
+            says.is_empty() || says.iter().any(|w| line.contains(w)),
+            "{name}: {line:?} says none of {says:?}"
+        );
+    }
 }
 
 /// Unit direction of vertex `k` of [`ellipsoid_head`] (same grid).
@@ -301,17 +315,18 @@ fn bad_landmarks_fail_cleanly() {
         "order.json",
     );
     assert!(line.contains("p4"), "{line}");
-    // Upper and lower lip swapped.
-    let json = format!(r#"{{"p1":{},"p3":{}}}"#, pt(17), pt(0));
-    let p = write(&d, "swap.json", json.as_bytes());
-    fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "swap.json");
-    // Malformed JSON, unknown key, bad unit, missing file.
-    let p = write(&d, "bad.json", br#"{"p1": [1, 2]"#);
-    fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "bad.json");
-    let p = write(&d, "key.json", br#"{"p9": [1, 2, 3]}"#);
-    fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "key.json");
-    let p = write(&d, "unit.json", br#"{"unit": "parsec"}"#);
-    fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], "unit.json");
+    // Upper and lower lip swapped; malformed JSON, unknown key, bad unit.
+    let swap = format!(r#"{{"p1":{},"p3":{}}}"#, pt(17), pt(0));
+    for (name, json) in [
+        ("swap.json", swap.as_str()),
+        ("bad.json", r#"{"p1": [1, 2]"#),
+        ("key.json", r#"{"p9": [1, 2, 3]}"#),
+        ("unit.json", r#"{"unit": "parsec"}"#),
+    ] {
+        let p = write(&d, name, json.as_bytes());
+        fails(&d, mesh, &["--landmarks", p.to_str().unwrap()], name);
+    }
+    // A missing file.
     fails(
         &d,
         mesh,
@@ -326,16 +341,10 @@ fn bad_landmarks_fail_cleanly() {
         v[0][2] * 10.0
     );
     let p = write(&d, "good.json", json.as_bytes());
-    let st = Command::new(BIN)
-        .arg(mediapipe_obj())
-        .args(["-q", "--landmarks", p.to_str().unwrap(), "-o"])
-        .arg(d.join("g.vpk"))
-        .output()
-        .unwrap();
-    assert!(
-        st.status.success(),
-        "{}",
-        String::from_utf8_lossy(&st.stderr)
+    bakes(
+        &mediapipe_obj(),
+        &["--landmarks", p.to_str().unwrap()],
+        &d.join("g.vpk"),
     );
 }
 
@@ -362,17 +371,7 @@ fn external_buffers_nan_in_glb_and_unwritable_outputs() {
     );
     std::fs::write(d.join("face.bin"), bin).unwrap();
     let gltf = write(&d, "face.gltf", json.as_bytes());
-    let out = Command::new(BIN)
-        .arg(&gltf)
-        .args(["-q", "-o"])
-        .arg(d.join("face.vpk"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    bakes(&gltf, &[], &d.join("face.vpk"));
     // Without the .bin it names the .gltf.
     std::fs::remove_file(d.join("face.bin")).unwrap();
     std::fs::remove_file(d.join("face.vpk")).unwrap();

@@ -203,27 +203,14 @@ fn rig_is_left_right_symmetric() {
 #[test]
 fn a_15_degree_opening_neither_tears_nor_creases() {
     let out = bake_mp();
-    let head = head_positions(&out.pack);
     let w: Vec<f32> = factors(&out.pack).iter().map(|f| f.2).collect();
-    let opened = open_jaw(&out.pack, &head, &w, 15.0);
-    let (stretch, flips) = stretch_and_flips(
-        &out.pack,
-        &head,
-        &opened,
-        &out.report.mouth.joining_triangle_ids,
-    );
+    let (stretch, flips) = jaw_opening_strain(&out, &w, 15.0);
     assert_eq!(flips, 0);
     assert!(stretch < 2.0, "max edge stretch {stretch}");
     // The same opening with a hard 0/1 border (round the weights) stretches much more: the
     // band is what keeps the skin whole.
     let hard: Vec<f32> = w.iter().map(|x| x.round()).collect();
-    let opened = open_jaw(&out.pack, &head, &hard, 15.0);
-    let (hard_stretch, _) = stretch_and_flips(
-        &out.pack,
-        &head,
-        &opened,
-        &out.report.mouth.joining_triangle_ids,
-    );
+    let (hard_stretch, _) = jaw_opening_strain(&out, &hard, 15.0);
     assert!(
         hard_stretch > stretch * 1.3,
         "hard {hard_stretch} vs smooth {stretch}"

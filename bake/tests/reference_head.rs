@@ -59,15 +59,8 @@ fn detected_landmarks_match_the_generator() {
         }
     }
     // A 15-degree opening neither flips nor tears the skin.
-    let head = head_positions(&out.pack);
     let w: Vec<f32> = f.iter().map(|x| x.2).collect();
-    let opened = open_jaw(&out.pack, &head, &w, 15.0);
-    let (stretch, flips) = stretch_and_flips(
-        &out.pack,
-        &head,
-        &opened,
-        &out.report.mouth.joining_triangle_ids,
-    );
+    let (stretch, flips) = jaw_opening_strain(&out, &w, 15.0);
     assert_eq!(flips, 0);
     assert!(stretch < 2.5, "{stretch}");
 }

@@ -294,6 +294,20 @@ pub fn stretch_and_flips(
     (max_ratio, flips)
 }
 
+/// (max edge stretch ratio, number of flipped triangles) of the skin of `out` when its jaw
+/// opens `deg` degrees with the per-vertex jaw weights `w`, outside the triangles across the
+/// mouth line (which open).
+pub fn jaw_opening_strain(out: &BakeOutput, w: &[f32], deg: f32) -> (f32, usize) {
+    let head = head_positions(&out.pack);
+    let opened = open_jaw(&out.pack, &head, w, deg);
+    stretch_and_flips(
+        &out.pack,
+        &head,
+        &opened,
+        &out.report.mouth.joining_triangle_ids,
+    )
+}
+
 /// A small deterministic generator (no dependency, same sequence everywhere).
 pub struct Lcg(pub u64);
 
