@@ -62,6 +62,29 @@ struct Errors {
     line: f32,
 }
 
+impl Errors {
+    /// Prints the distances of `what` and asserts each below its bound (mm): `p` for P1..P4,
+    /// `line` for the mouth centre (`None`: not checked).
+    #[track_caller]
+    fn assert_below(&self, what: &str, p: [f32; 4], line: Option<f32>) {
+        println!(
+            "{what} vs iBUG: p1 {:.2} p2 {:.2} p3 {:.2} p4 {:.2} mouth centre {:.2} mm",
+            self.p1, self.p2, self.p3, self.p4, self.line
+        );
+        let got = [self.p1, self.p2, self.p3, self.p4];
+        for (k, (got, max)) in got.into_iter().zip(p).enumerate() {
+            assert!(got < max, "{what}: p{} {got} mm, not below {max}", k + 1);
+        }
+        if let Some(max) = line {
+            assert!(
+                self.line < max,
+                "{what}: mouth centre {} mm, not below {max}",
+                self.line
+            );
+        }
+    }
+}
+
 /// Distances (mm) of P1..P4 to iBUG 52, 49, 58, 9, and of the mouth centre to the middle of
 /// the inner lips (63, 67). `scale` converts the ljson's coordinates to the mesh's unit.
 fn errors(out: &BakeOutput, pts: &[Vec3], scale: f32) -> Errors {
@@ -150,21 +173,8 @@ fn scanned_head_james_detects_the_ibug_mouth() {
     assert_eq!(out.report.unit, "mm");
     assert!(out.report.unit_inferred);
     let pts = ljson(&lj);
-    let e = errors(&out, &pts, 1.0);
-    println!(
-        "james detected vs iBUG: p1 {:.2} p2 {:.2} p3 {:.2} p4 {:.2} mouth centre {:.2} mm",
-        e.p1, e.p2, e.p3, e.p4, e.line
-    );
-    assert!(
-        e.p1 < 3.0 && e.p2 < 3.0 && e.p3 < 3.0,
-        "p1 {} p2 {} p3 {}",
-        e.p1,
-        e.p2,
-        e.p3
-    );
     // iBUG 9 is the lowest point of the jaw contour; P4 the chin's lowest-forward point.
-    assert!(e.p4 < 12.0, "p4 {}", e.p4);
-    assert!(e.line < 2.5, "mouth centre {}", e.line);
+    errors(&out, &pts, 1.0).assert_below("james detected", [3.0, 3.0, 3.0, 12.0], Some(2.5));
     // The corner-to-corner width matches the iBUG corners (49, 55).
     let w_ibug = ibug(&pts, 49).distance(ibug(&pts, 55));
     assert!(
@@ -207,17 +217,9 @@ fn scanned_head_james_bakes_with_its_ibug_landmarks() {
     for (name, lm) in [("p1", &l.p1), ("p2", &l.p2), ("p3", &l.p3), ("p4", &l.p4)] {
         assert!(lm.method.starts_with("file"), "{name}: {}", lm.method);
     }
-    let e = errors(&out, &pts, 1.0);
     // Snapped to the surface: within the snap tolerance of the given points (p2 is snapped to
     // the nearest skin vertex).
-    assert!(
-        e.p1 < 3.0 && e.p3 < 3.0 && e.p4 < 5.0,
-        "{} {} {}",
-        e.p1,
-        e.p3,
-        e.p4
-    );
-    assert!(e.p2 < 3.0, "p2 {}", e.p2);
+    errors(&out, &pts, 1.0).assert_below("james file landmarks", [3.0, 3.0, 3.0, 5.0], None);
     // With the iBUG points the corners sit a little higher than the detected ones; the jaw
     // band above the corners is narrowed on the midline (`jaw::BAND_UP_MID`) so that it does
     // not reach the philtrum of this coarse scan, where a wider band folded 2-3 triangles.
@@ -237,19 +239,7 @@ fn face_template_in_micrometres_and_as_glb_in_metres() {
     // The template's mouth is a hole behind the touching lips: the mouth line is its medial
     // line (CDT), not the frontal crease.
     assert_eq!(a.report.mouth.contour, "hole medial line (CDT)");
-    let e = errors(&a, &pts, 1.0);
-    println!(
-        "template detected vs iBUG: p1 {:.2} p2 {:.2} p3 {:.2} p4 {:.2} mouth centre {:.2} mm",
-        e.p1, e.p2, e.p3, e.p4, e.line
-    );
-    assert!(
-        e.p1 < 3.0 && e.p2 < 3.0 && e.p3 < 3.5,
-        "p1 {} p2 {} p3 {}",
-        e.p1,
-        e.p2,
-        e.p3
-    );
-    assert!(e.p4 < 12.0 && e.line < 2.0, "p4 {} line {}", e.p4, e.line);
+    errors(&a, &pts, 1.0).assert_below("template detected", [3.0, 3.0, 3.5, 12.0], Some(2.0));
     check_rig(&a, &pts, 1.0, "template.obj", true);
     // The same head in a glb, metres: the same landmarks in the head frame.
     let b = visema_bake::bake_file(&glb, &BakeOptions::default()).unwrap();
