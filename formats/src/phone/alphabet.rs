@@ -97,8 +97,8 @@ pub fn map(label: &str, alphabet: Alphabet) -> Result<Vec<&'static str>, Unknown
 }
 
 /// The longest symbol (3, 2 or 1 bytes) of an ASCII alphabet that `label` has at byte `i`, with
-/// its phones and its length in bytes; shared by the X-SAMPA and espeak readers.
-pub(super) fn longest_symbol(
+/// its phones and its length in bytes.
+fn longest_symbol(
     label: &str,
     i: usize,
     symbol: fn(&str) -> Option<&'static [&'static str]>,
@@ -106,6 +106,35 @@ pub(super) fn longest_symbol(
     [3usize, 2, 1]
         .into_iter()
         .find_map(|len| label.get(i..i + len).and_then(symbol).map(|us| (us, len)))
+}
+
+/// Reads a label of an ASCII alphabet (X-SAMPA, espeak) into canonical units: at each byte,
+/// `mark` first says how many bytes of marks (stress, length, diacritics) stand there
+/// (`Ok(0)`: none), and may change the units read so far (a nasal tilde); otherwise the
+/// longest symbol of `symbol` is read. `Err(char index)` at the first non-ASCII character or
+/// symbol not understood (`mark` returns its error as a byte index).
+pub(super) fn read_ascii_symbols(
+    label: &str,
+    symbol: fn(&str) -> Option<&'static [&'static str]>,
+    mut mark: impl FnMut(&[u8], usize, &mut Vec<&'static str>) -> Result<usize, usize>,
+) -> Result<Vec<&'static str>, usize> {
+    let mut out: Vec<&'static str> = Vec::new();
+    let b = label.as_bytes();
+    let mut i = 0usize;
+    while let Some(&c) = b.get(i) {
+        if !c.is_ascii() {
+            return Err(label.get(..i).map_or(0, |p| p.chars().count()));
+        }
+        let skip = mark(b, i, &mut out)?;
+        if skip > 0 {
+            i += skip;
+            continue;
+        }
+        let (us, len) = longest_symbol(label, i, symbol).ok_or(i)?;
+        out.extend_from_slice(us);
+        i += len;
+    }
+    Ok(out)
 }
 
 /// Position of an alphabet in [`Alphabet::ALL`].

@@ -115,30 +115,17 @@ fn symbol(s: &str) -> Option<&'static [&'static str]> {
 
 /// Parses an espeak-ng mnemonic label; `Err(char index)` at the first symbol not understood.
 pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize> {
-    let mut out: alloc::vec::Vec<&'static str> = alloc::vec::Vec::new();
-    let b = label.as_bytes();
-    let mut i = 0usize;
     let mut nasal = false;
-    while let Some(&c) = b.get(i) {
-        if !c.is_ascii() {
-            return Err(label.get(..i).map_or(0, |p| p.chars().count()));
-        }
-        match c {
+    let mut out = super::alphabet::read_ascii_symbols(label, symbol, |b, i, _| {
+        Ok(match b[i] {
             b'~' => {
                 nasal = true;
-                i += 1;
-                continue;
+                1
             }
-            b'\'' | b',' | b'%' | b'=' | b':' | b' ' | b'\t' => {
-                i += 1;
-                continue;
-            }
-            _ => {}
-        }
-        let (us, len) = super::alphabet::longest_symbol(label, i, symbol).ok_or(i)?;
-        out.extend_from_slice(us);
-        i += len;
-    }
+            b'\'' | b',' | b'%' | b'=' | b':' | b' ' | b'\t' => 1,
+            _ => 0,
+        })
+    })?;
     if nasal {
         // espeak writes the tilde once, after the label's vowels (`&U~`, `oI~`, `&~`).
         for u in out.iter_mut() {

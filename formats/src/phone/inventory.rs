@@ -196,6 +196,17 @@ pub fn split_diphthong(p: &str) -> Option<(&str, &str)> {
     })
 }
 
+/// Nasalises the last unit read, when it has a nasal form (a vowel or glide); a tilde on
+/// anything else (or on nothing) is dropped. Shared by the IPA and X-SAMPA readers.
+#[cfg(feature = "transcript")]
+pub(crate) fn nasalise_last(units: &mut [&'static str]) {
+    if let Some(last) = units.last_mut()
+        && let Some(n) = nasal_of(last)
+    {
+        *last = n;
+    }
+}
+
 /// The nasal counterpart of a vowel or glide (`a` -> `ɐ̃`, `ɛ` -> `ẽ`, `j` -> `j̃`); nasal ones
 /// map to themselves; `None` for consonants and vowels without a nasal counterpart (`ɚ ɝ`).
 /// Used by the alphabets (the `transcript` feature).

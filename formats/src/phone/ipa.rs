@@ -117,11 +117,7 @@ pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize>
     for (i, c) in label.chars().enumerate() {
         if c == '\u{303}' {
             // Nasal tilde: nasalise the vowel or glide before it; on a consonant it is dropped.
-            if let Some(last) = out.last_mut()
-                && let Some(n) = super::inventory::nasal_of(last)
-            {
-                *last = n;
-            }
+            super::inventory::nasalise_last(&mut out);
             continue;
         }
         if c == '\u{2DE}' {

@@ -125,50 +125,26 @@ fn symbol(s: &str) -> Option<&'static [&'static str]> {
 
 /// Parses an X-SAMPA label; `Err(char index)` at the first symbol not understood.
 pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize> {
-    let mut out: alloc::vec::Vec<&'static str> = alloc::vec::Vec::new();
-    let b = label.as_bytes();
-    let mut i = 0usize;
-    let nasalise = |out: &mut alloc::vec::Vec<&'static str>| {
-        if let Some(last) = out.last_mut()
-            && let Some(n) = super::inventory::nasal_of(last)
-        {
-            *last = n;
-        }
-    };
-    while let Some(&c) = b.get(i) {
-        if !c.is_ascii() {
-            return Err(label.get(..i).map_or(0, |p| p.chars().count()));
-        }
-        match c {
+    super::alphabet::read_ascii_symbols(label, symbol, |b, i, out| {
+        Ok(match b[i] {
             b'~' => {
-                nasalise(&mut out);
-                i += 1;
-                continue;
+                super::inventory::nasalise_last(out);
+                1
             }
-            b'"' | b'%' | b'\'' | b'=' | b'.' | b'-' | b'|' | b' ' | b'\t' => {
-                i += 1;
-                continue;
-            }
-            b':' => {
-                i += if b.get(i + 1) == Some(&b'\\') { 2 } else { 1 };
-                continue;
-            }
-            b'_' => {
-                // Diacritic `_x` (or `_?\`); `_~` nasalises.
-                match b.get(i + 1) {
-                    Some(b'~') => nasalise(&mut out),
-                    Some(b'?') if b.get(i + 2) == Some(&b'\\') => i += 1,
-                    Some(_) => {}
-                    None => return Err(i),
+            b'"' | b'%' | b'\'' | b'=' | b'.' | b'-' | b'|' | b' ' | b'\t' => 1,
+            b':' if b.get(i + 1) == Some(&b'\\') => 2,
+            b':' => 1,
+            // Diacritic `_x` (or `_?\`); `_~` nasalises.
+            b'_' => match b.get(i + 1) {
+                Some(b'~') => {
+                    super::inventory::nasalise_last(out);
+                    2
                 }
-                i += 2;
-                continue;
-            }
-            _ => {}
-        }
-        let (us, len) = super::alphabet::longest_symbol(label, i, symbol).ok_or(i)?;
-        out.extend_from_slice(us);
-        i += len;
-    }
-    Ok(out)
+                Some(b'?') if b.get(i + 2) == Some(&b'\\') => 3,
+                Some(_) => 2,
+                None => return Err(i),
+            },
+            _ => 0,
+        })
+    })
 }
