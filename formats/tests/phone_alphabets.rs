@@ -9,6 +9,14 @@ fn m(label: &str, a: Alphabet) -> Vec<&'static str> {
     phone::map(label, a).unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Asserts that each label of `cases` maps in `a` to its phones (a failure names the label).
+#[track_caller]
+fn assert_maps(a: Alphabet, cases: &[(&str, &[&str])]) {
+    for (label, want) in cases {
+        assert_eq!(m(label, a), *want, "{a}: {label:?}");
+    }
+}
+
 #[test]
 fn inventory_is_as_in_the_architecture_and_consistent() {
     // The phones ARCHITECTURE.md lists.
@@ -100,9 +108,7 @@ fn ipa_normalisation() {
         ("", &["_"]),
         ("sil", &["_"]),
     ];
-    for (label, want) in cases {
-        assert_eq!(m(label, Ipa), *want, "{label:?}");
-    }
+    assert_maps(Ipa, cases);
     let e = phone::map("a3", Ipa).expect_err("digit");
     assert_eq!(e.at, 1);
     assert!(phone::map("ˈ", Ipa).is_err());
@@ -147,9 +153,7 @@ fn xsampa_brazilian_portuguese() {
         ("e_~", &["ẽ"]),
         ("eI", &["eɪ"]),
     ];
-    for (label, want) in cases {
-        assert_eq!(m(label, XSampa), *want, "{label:?}");
-    }
+    assert_maps(XSampa, cases);
     assert!(phone::map("ɐ", XSampa).is_err());
     assert!(phone::map("*", XSampa).is_err());
 }
@@ -205,9 +209,7 @@ fn espeak_ptbr_mnemonics() {
         ("g", &["g"]),
         ("h", &["h"]),
     ];
-    for (label, want) in cases {
-        assert_eq!(m(label, Espeak), *want, "{label:?}");
-    }
+    assert_maps(Espeak, cases);
     assert!(phone::map("6", Espeak).is_err());
 }
 
@@ -264,9 +266,7 @@ fn arpabet_with_stress_and_pauses() {
         ("pau", &["_"]),
         ("HH AH0", &["h", "ə"]),
     ];
-    for (label, want) in cases {
-        assert_eq!(m(label, Arpabet), *want, "{label:?}");
-    }
+    assert_maps(Arpabet, cases);
     let e = phone::map("HH XX", Arpabet).expect_err("XX");
     assert_eq!(e.at, 3);
 }
