@@ -205,14 +205,7 @@ pub(crate) fn read(s: &str, tier: Option<&str>) -> Result<Transcript, LocatedErr
         ));
     }
     let (class, at) = p.string("\"TextGrid\"")?;
-    if !class.starts_with("TextGrid") {
-        return Err(LocatedError::at(
-            at,
-            ErrorKind::BadHeader {
-                detail: "Object class must be \"TextGrid\"",
-            },
-        ));
-    }
+    object_class(&class, at)?;
     p.number("the TextGrid xmin")?;
     p.number("the TextGrid xmax")?;
     let ntiers = match p.lx.next()? {
@@ -246,19 +239,7 @@ pub(super) fn pick(tiers: Vec<Tier>, wanted: Option<&str>) -> Result<Transcript,
 
 fn read_tier(p: &mut Parser<'_>) -> Result<Tier, LocatedError> {
     let (class, at) = p.string("a tier class (\"IntervalTier\" or \"TextTier\")")?;
-    let interval = match class.as_str() {
-        "IntervalTier" => true,
-        "TextTier" => false,
-        _ => {
-            return Err(LocatedError::at(
-                at,
-                ErrorKind::Expected {
-                    expected: "\"IntervalTier\" or \"TextTier\"",
-                    found: format!("\"{}\"", abridge(&class)),
-                },
-            ));
-        }
-    };
+    let interval = tier_class(&class, at)?;
     let (name, _) = p.string("the tier name")?;
     p.number("the tier xmin")?;
     p.number("the tier xmax")?;
@@ -269,15 +250,7 @@ fn read_tier(p: &mut Parser<'_>) -> Result<Tier, LocatedError> {
             let (start, start_at) = p.number("interval xmin")?;
             let (end, end_at) = p.number("interval xmax")?;
             let (label, _) = p.string("interval text")?;
-            items.push(LocatedSegment {
-                seg: Segment {
-                    start,
-                    end,
-                    label: String::from(label.trim()),
-                },
-                start_at,
-                end_at,
-            });
+            items.push(interval_item((start, start_at), (end, end_at), &label));
         } else {
             p.number("point time")?;
             p.string("point mark")?;
@@ -288,6 +261,54 @@ fn read_tier(p: &mut Parser<'_>) -> Result<Tier, LocatedError> {
         interval,
         items,
     })
+}
+
+/// Checks a TextGrid's object class (the string at `at`): it must start with `TextGrid`.
+/// Shared with the binary reader.
+pub(super) fn object_class(class: &str, at: usize) -> Result<(), LocatedError> {
+    if !class.starts_with("TextGrid") {
+        return Err(LocatedError::at(
+            at,
+            ErrorKind::BadHeader {
+                detail: "Object class must be \"TextGrid\"",
+            },
+        ));
+    }
+    Ok(())
+}
+
+/// Whether a tier class (the string at `at`) is an interval tier (`IntervalTier`) or a point
+/// tier (`TextTier`); anything else is an error. Shared with the binary reader.
+pub(super) fn tier_class(class: &str, at: usize) -> Result<bool, LocatedError> {
+    match class {
+        "IntervalTier" => Ok(true),
+        "TextTier" => Ok(false),
+        _ => Err(LocatedError::at(
+            at,
+            ErrorKind::Expected {
+                expected: "\"IntervalTier\" or \"TextTier\"",
+                found: format!("\"{}\"", abridge(class)),
+            },
+        )),
+    }
+}
+
+/// An interval as read: its start and end (s) with where they stand, and its text (trimmed,
+/// as Praat pads labels). Shared with the binary reader.
+pub(super) fn interval_item(
+    (start, start_at): (f64, usize),
+    (end, end_at): (f64, usize),
+    label: &str,
+) -> LocatedSegment {
+    LocatedSegment {
+        seg: Segment {
+            start,
+            end,
+            label: String::from(label.trim()),
+        },
+        start_at,
+        end_at,
+    }
 }
 
 /// Preferred names for the default tier, in order.

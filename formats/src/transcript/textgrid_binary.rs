@@ -27,9 +27,9 @@
 //! remaining bytes can hold, so a corrupt count cannot make the reader allocate more than the
 //! input's size.
 
-use super::error::{ErrorKind, LocatedError, abridge};
-use super::textgrid::{Tier, pick};
-use super::{LocatedSegment, Segment, Transcript};
+use super::Transcript;
+use super::error::{ErrorKind, LocatedError};
+use super::textgrid::{Tier, interval_item, object_class, pick, tier_class};
 use alloc::format;
 use alloc::string::String;
 use alloc::vec::Vec;
@@ -191,14 +191,7 @@ pub(crate) fn read(b: &[u8], tier: Option<&str>) -> Result<Transcript, LocatedEr
         ));
     }
     let (class, at) = r.string(false, "the object class \"TextGrid\"")?;
-    if !class.starts_with("TextGrid") {
-        return Err(LocatedError::at(
-            at,
-            ErrorKind::BadHeader {
-                detail: "Object class must be \"TextGrid\"",
-            },
-        ));
-    }
+    object_class(&class, at)?;
     r.finite("the TextGrid xmin")?;
     r.finite("the TextGrid xmax")?;
     let at = r.i;
@@ -233,19 +226,7 @@ pub(crate) fn read(b: &[u8], tier: Option<&str>) -> Result<Transcript, LocatedEr
 
 fn read_tier(r: &mut Reader<'_>) -> Result<Tier, LocatedError> {
     let (class, at) = r.string(false, "a tier class (\"IntervalTier\" or \"TextTier\")")?;
-    let interval = match class.as_str() {
-        "IntervalTier" => true,
-        "TextTier" => false,
-        _ => {
-            return Err(LocatedError::at(
-                at,
-                ErrorKind::Expected {
-                    expected: "\"IntervalTier\" or \"TextTier\"",
-                    found: format!("\"{}\"", abridge(&class)),
-                },
-            ));
-        }
-    };
+    let interval = tier_class(&class, at)?;
     let (name, _) = r.string(true, "the tier name")?;
     r.finite("the tier xmin")?;
     r.finite("the tier xmax")?;
@@ -257,15 +238,7 @@ fn read_tier(r: &mut Reader<'_>) -> Result<Tier, LocatedError> {
             let (start, start_at) = r.f64("interval xmin")?;
             let (end, end_at) = r.f64("interval xmax")?;
             let (label, _) = r.string(true, "interval text")?;
-            items.push(LocatedSegment {
-                seg: Segment {
-                    start,
-                    end,
-                    label: String::from(label.trim()),
-                },
-                start_at,
-                end_at,
-            });
+            items.push(interval_item((start, start_at), (end, end_at), &label));
         }
     } else {
         for _ in 0..n {
