@@ -190,14 +190,21 @@ impl Profile {
     }
 }
 
-/// Walks from row `start` in direction `dir` (+1 up, -1 down) to the first ridge: the running
-/// maximum, ended when the profile falls 0.3 mm below it or after `cap` mm. The flag is true
-/// when the walk ended on a fall (a real ridge); false when it ran to the cap or the profile's
-/// end still climbing (no ridge: a tilted head or a retruded lip, see [`chord_peak`]).
-fn first_ridge(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<(usize, bool)> {
+/// Walks from row `start` in direction `dir` (+1 up, -1 down) to the first extremum of
+/// `sign * y` (`sign` +1: a ridge, -1: a trough): the running extremum, ended when the profile
+/// turns back 0.3 mm from it or after `cap` mm. Returns the extremum's row and height, and
+/// whether the walk ended on the turn (false: it ran to the cap or the profile's end).
+fn first_extremum(
+    p: &Profile,
+    start: usize,
+    dir: i64,
+    cap: f32,
+    sign: f32,
+) -> Option<(usize, f32, bool)> {
     let steps = (cap / PROFILE_STEP) as i64;
+    // The best `sign * y` so far and its row (negation is exact: a trough is a ridge of -y).
     let mut best: Option<(f32, usize)> = None;
-    let mut fell = false;
+    let mut turned = false;
     for k in 0..=steps {
         let j = start as i64 + dir * k;
         if j < 0 || j as usize >= p.col.len() {
@@ -205,19 +212,28 @@ fn first_ridge(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<(usize, 
         }
         let j = j as usize;
         let Some(y) = p.y(j) else { continue };
+        let v = sign * y;
         match best {
-            None => best = Some((y, j)),
-            Some((m, _)) if y > m => best = Some((y, j)),
-            Some((m, _)) if y < m - 0.3 => {
-                fell = true;
+            None => best = Some((v, j)),
+            Some((m, _)) if v > m => best = Some((v, j)),
+            Some((m, _)) if v < m - 0.3 => {
+                turned = true;
                 break;
             }
             _ => {}
         }
     }
+    best.map(|(v, j)| (j, sign * v, turned))
+}
+
+/// Walks from row `start` in direction `dir` (+1 up, -1 down) to the first ridge: the running
+/// maximum, ended when the profile falls 0.3 mm below it or after `cap` mm. The flag is true
+/// when the walk ended on a fall (a real ridge); false when it ran to the cap or the profile's
+/// end still climbing (no ridge: a tilted head or a retruded lip, see [`chord_peak`]).
+fn first_ridge(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<(usize, bool)> {
+    let (jb, m, fell) = first_extremum(p, start, dir, cap, 1.0)?;
     // The middle of the ridge's top (within 0.1 mm of the maximum), not the argmax itself:
     // a flat-topped ridge would otherwise move with every rounding of the mesh.
-    let (m, jb) = best?;
     let top = |j: i64| {
         j >= 0 && (j as usize) < p.col.len() && p.y(j as usize).is_some_and(|y| y >= m - 0.1)
     };
@@ -256,23 +272,7 @@ fn chord_peak(p: &Profile, ja: usize, jb: usize, sign: f32) -> Option<(usize, f3
 /// Walks from row `start` in direction `dir` to the first trough: the running minimum, ended
 /// when the profile rises 0.3 mm above it or after `cap` mm. Returns its height.
 fn first_trough(p: &Profile, start: usize, dir: i64, cap: f32) -> Option<f32> {
-    let steps = (cap / PROFILE_STEP) as i64;
-    let mut best: Option<(f32, usize)> = None;
-    for k in 0..=steps {
-        let j = start as i64 + dir * k;
-        if j < 0 || j as usize >= p.col.len() {
-            break;
-        }
-        let j = j as usize;
-        let Some(y) = p.y(j) else { continue };
-        match best {
-            None => best = Some((y, j)),
-            Some((m, _)) if y < m => best = Some((y, j)),
-            Some((m, _)) if y > m + 0.3 => break,
-            _ => {}
-        }
-    }
-    best.map(|(_, j)| p.z(j))
+    first_extremum(p, start, dir, cap, -1.0).map(|(j, _, _)| p.z(j))
 }
 
 fn refuse(file: &str, name: &'static str, why: &str) -> BakeError {
