@@ -147,8 +147,11 @@ mod tests {
     use super::*;
     use crate::testkit::two_parts;
 
-    fn reason(src: &SourceMesh) -> String {
-        let e = check(src).unwrap_err().to_string();
+    /// Why `check` refuses the two-part sample mesh changed by `edit`.
+    fn reason(edit: impl FnOnce(&mut SourceMesh)) -> String {
+        let mut m = two_parts();
+        edit(&mut m);
+        let e = check(&m).unwrap_err().to_string();
         assert!(e.starts_with("m.obj: "), "{e}");
         e
     }
@@ -160,63 +163,63 @@ mod tests {
         check(&m).unwrap();
     }
 
+    /// One edit of the sample mesh per row, and what `check`'s refusal must say.
+    type Refusals<'a> = [(&'a dyn Fn(&mut SourceMesh), &'a str)];
+
+    #[track_caller]
+    fn assert_refused(cases: &Refusals<'_>) {
+        for (row, (edit, says)) in cases.iter().enumerate() {
+            let e = reason(edit);
+            assert!(e.contains(says), "row {row}: {e:?} does not say {says:?}");
+        }
+    }
+
     #[test]
     fn part_ranges_must_follow_each_other_and_cover_the_mesh() {
-        let mut m = two_parts();
-        m.parts[1].first_vertex = 3;
-        assert!(reason(&m).contains("not at 4 and 6"));
-        let mut m = two_parts();
-        m.parts[1].vertex_count = 4;
-        assert!(reason(&m).contains("past the mesh's 7 vertices"));
-        let mut m = two_parts();
-        m.parts.pop();
-        assert!(reason(&m).contains("cover 4 of 7 vertices"));
-        let mut m = two_parts();
-        m.parts[0].index_count = 4;
-        assert!(reason(&m).contains("not a whole number"));
-        let mut m = two_parts();
-        m.parts.clear();
-        assert!(reason(&m).contains("no parts"));
+        assert_refused(&[
+            (&|m| m.parts[1].first_vertex = 3, "not at 4 and 6"),
+            (
+                &|m| m.parts[1].vertex_count = 4,
+                "past the mesh's 7 vertices",
+            ),
+            (&|m| _ = m.parts.pop(), "cover 4 of 7 vertices"),
+            (&|m| m.parts[0].index_count = 4, "not a whole number"),
+            (&|m| m.parts.clear(), "no parts"),
+        ]);
     }
 
     #[test]
     fn indices_must_stay_in_their_part() {
-        let mut m = two_parts();
-        m.indices[7] = 2; // triangle 2 (part b) uses vertex 2 of part a
-        let e = reason(&m);
-        assert!(e.contains("\"b\": triangle 2 uses vertex 2"), "{e}");
-        let mut m = two_parts();
-        m.indices[8] = 99;
-        assert!(reason(&m).contains("vertex 99"));
-        let mut m = two_parts();
-        m.indices.pop();
-        assert!(reason(&m).contains("8 indices"));
-        let mut m = two_parts();
-        m.indices.clear();
-        assert!(reason(&m).contains("no triangles"));
+        assert_refused(&[
+            // Triangle 2 (part b) uses vertex 2 of part a.
+            (&|m| m.indices[7] = 2, "\"b\": triangle 2 uses vertex 2"),
+            (&|m| m.indices[8] = 99, "vertex 99"),
+            (&|m| _ = m.indices.pop(), "8 indices"),
+            (&|m| m.indices.clear(), "no triangles"),
+        ]);
     }
 
     #[test]
     fn arrays_must_match_and_be_finite() {
-        let mut m = two_parts();
-        m.normals.pop();
-        assert!(reason(&m).contains("6 normals for 7 vertices"));
-        let mut m = two_parts();
-        m.uvs = Some(vec![[0.0; 2]; 3]);
-        assert!(reason(&m).contains("3 texture coordinates"));
-        let mut m = two_parts();
-        m.positions[5][1] = f32::NAN;
-        let e = reason(&m);
-        assert!(e.contains("vertex 1 of part \"b\""), "{e}");
+        assert_refused(&[
+            (&|m| _ = m.normals.pop(), "6 normals for 7 vertices"),
+            (
+                &|m| m.uvs = Some(vec![[0.0; 2]; 3]),
+                "3 texture coordinates",
+            ),
+            (&|m| m.positions[5][1] = f32::NAN, "vertex 1 of part \"b\""),
+            (
+                &|m| m.uvs = Some(vec![[0.0, f32::NAN]; 7]),
+                "texture coordinate of vertex 0",
+            ),
+        ]);
         for bad in [
             [f32::INFINITY, 0.0, 0.0],
             [0.0; 3],
             [0.0, 0.5, 0.0],
             [1.005, 0.0, 0.0],
         ] {
-            let mut m = two_parts();
-            m.normals[2] = bad;
-            let e = reason(&m);
+            let e = reason(|m| m.normals[2] = bad);
             assert!(
                 e.contains("normal of vertex 2") && e.contains("unit"),
                 "{e}"
@@ -226,8 +229,5 @@ mod tests {
         let mut m = two_parts();
         m.normals[2] = [0.0, 0.6, 0.806];
         check(&m).unwrap();
-        let mut m = two_parts();
-        m.uvs = Some(vec![[0.0, f32::NAN]; 7]);
-        assert!(reason(&m).contains("texture coordinate of vertex 0"));
     }
 }

@@ -95,7 +95,7 @@ fn check_head(out: &visema_bake::BakeOutput, expect_kind: &str) {
     }
     // A 15-degree opening: no flipped triangle, bounded stretch.
     let w: Vec<f32> = f.iter().map(|x| x.2).collect();
-    let (stretch, flips) = jaw_opening_strain(&out, &w, 15.0);
+    let (stretch, flips) = jaw_opening_strain(out, &w, 15.0);
     assert_eq!(flips, 0);
     assert!(stretch < 2.2, "stretch {stretch}");
 }

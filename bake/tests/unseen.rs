@@ -156,7 +156,7 @@ fn check_rig(out: &BakeOutput, pts: &[Vec3], scale: f32, name: &str, no_flips: b
         );
     }
     let w: Vec<f32> = f.iter().map(|x| x.2).collect();
-    let (stretch, flips) = jaw_opening_strain(&out, &w, 15.0);
+    let (stretch, flips) = jaw_opening_strain(out, &w, 15.0);
     if no_flips {
         assert_eq!(flips, 0, "{name}: flipped triangles at 15 degrees");
         assert!(stretch < 3.0, "{name}: stretch {stretch}");

@@ -508,7 +508,8 @@ fn writer_refuses_invalid_packs() {
         refused(&q)
     };
     // The refusals known to the last field, one row each (the row number names a failure).
-    let exact: [(&dyn Fn(&mut HeadPack), Invalid); 7] = [
+    type Edit<'a> = &'a dyn Fn(&mut HeadPack);
+    let exact: [(Edit, Invalid); 7] = [
         (
             &|q| q.mesh.positions[3][1] = f32::NAN,
             Invalid::PositionNotFinite { vertex: 3 },
