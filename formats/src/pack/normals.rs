@@ -234,25 +234,20 @@ mod tests {
     #[test]
     fn a_correction_is_within_its_documented_angle() {
         let mut worst = 0.0f64;
-        let (nu, nv) = (400, 800);
-        for i in 0..=nu {
-            let th = core::f64::consts::PI * i as f64 / nu as f64;
-            for j in 0..nv {
-                let ph = 2.0 * core::f64::consts::PI * (j as f64 + 0.31) / nv as f64;
-                let n = [th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()].map(|c| c as f32);
-                // A recomputed normal 3 degrees away in some direction.
-                let r = [n[0] + 0.04, n[1] - 0.03, n[2] + 0.01];
-                let l = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-                let r = r.map(|c| c / l);
-                let c = corrections(&[n], &[r]);
-                let Some(&(_, k)) = c.first() else { continue };
-                let q = corrected_code(quant::encode_octahedral(r), k).unwrap();
-                let d = dot(quant::decode_octahedral(q), n)
-                    .min(1.0)
-                    .acos()
-                    .to_degrees();
-                worst = worst.max(d);
-            }
+        for n in quant::sphere_directions(400, 800, 0.31) {
+            let n = n.map(|c| c as f32);
+            // A recomputed normal 3 degrees away in some direction.
+            let r = [n[0] + 0.04, n[1] - 0.03, n[2] + 0.01];
+            let l = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+            let r = r.map(|c| c / l);
+            let c = corrections(&[n], &[r]);
+            let Some(&(_, k)) = c.first() else { continue };
+            let q = corrected_code(quant::encode_octahedral(r), k).unwrap();
+            let d = dot(quant::decode_octahedral(q), n)
+                .min(1.0)
+                .acos()
+                .to_degrees();
+            worst = worst.max(d);
         }
         assert!(worst <= CORRECTION_ERROR_DEG, "{worst} degrees");
         assert!(

@@ -161,6 +161,24 @@ pub fn position_axis_error(min: f32, max: f32) -> f32 {
 /// 0.004 degrees.
 pub const OCT_ANGLE_ERROR: f32 = 7.0e-5;
 
+/// Unit directions on a latitude-longitude grid of the sphere: `nu + 1` rings from pole to
+/// pole, `nv` directions on each, the longitudes offset by `phase` of a step. What the tests of
+/// the normal codes' angular bounds sweep.
+#[cfg(test)]
+pub(crate) fn sphere_directions(
+    nu: usize,
+    nv: usize,
+    phase: f64,
+) -> impl Iterator<Item = [f64; 3]> {
+    (0..=nu).flat_map(move |i| {
+        let th = core::f64::consts::PI * i as f64 / nu as f64;
+        (0..nv).map(move |j| {
+            let ph = 2.0 * core::f64::consts::PI * (j as f64 + phase) / nv as f64;
+            [th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()]
+        })
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -227,20 +245,14 @@ mod tests {
     #[test]
     fn octahedral_angular_error_is_bounded() {
         let mut worst = 0.0f64;
-        let (nu, nv) = (700, 1400);
-        for i in 0..=nu {
-            let th = core::f64::consts::PI * i as f64 / nu as f64;
-            for j in 0..nv {
-                let ph = 2.0 * core::f64::consts::PI * (j as f64 + 0.37) / nv as f64;
-                let n = [th.sin() * ph.cos(), th.sin() * ph.sin(), th.cos()];
-                let nf = n.map(|c| c as f32);
-                let d = decode_octahedral(encode_octahedral(nf));
-                let dot: f64 = (0..3).map(|k| n[k] * d[k] as f64).sum();
-                let cross2 = (n[1] * d[2] as f64 - n[2] * d[1] as f64).powi(2)
-                    + (n[2] * d[0] as f64 - n[0] * d[2] as f64).powi(2)
-                    + (n[0] * d[1] as f64 - n[1] * d[0] as f64).powi(2);
-                worst = worst.max(sqrt_f64(cross2.max(1e-300)).atan2(dot));
-            }
+        for n in sphere_directions(700, 1400, 0.37) {
+            let nf = n.map(|c| c as f32);
+            let d = decode_octahedral(encode_octahedral(nf));
+            let dot: f64 = (0..3).map(|k| n[k] * d[k] as f64).sum();
+            let cross2 = (n[1] * d[2] as f64 - n[2] * d[1] as f64).powi(2)
+                + (n[2] * d[0] as f64 - n[0] * d[2] as f64).powi(2)
+                + (n[0] * d[1] as f64 - n[1] * d[0] as f64).powi(2);
+            worst = worst.max(sqrt_f64(cross2.max(1e-300)).atan2(dot));
         }
         assert!(worst < OCT_ANGLE_ERROR as f64, "worst {worst} rad");
         assert!(
