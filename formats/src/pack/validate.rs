@@ -132,21 +132,18 @@ pub(crate) fn check_mesh(mesh: &Mesh, stage: Stage) -> Result<(), Invalid> {
     let (mut next_vertex, mut next_index) = (0u64, 0u64);
     for (k, s) in mesh.submeshes.iter().enumerate() {
         limit("sub-mesh name byte", s.name.len())?;
-        if s.first_vertex as u64 != next_vertex {
-            return Err(Invalid::SubMeshNotContiguous {
-                submesh: k,
-                what: "vertex",
-                found: s.first_vertex as u64,
-                expected: next_vertex,
-            });
-        }
-        if s.first_index as u64 != next_index {
-            return Err(Invalid::SubMeshNotContiguous {
-                submesh: k,
-                what: "index",
-                found: s.first_index as u64,
-                expected: next_index,
-            });
+        for (what, found, expected) in [
+            ("vertex", s.first_vertex, next_vertex),
+            ("index", s.first_index, next_index),
+        ] {
+            if found as u64 != expected {
+                return Err(Invalid::SubMeshNotContiguous {
+                    submesh: k,
+                    what,
+                    found: found as u64,
+                    expected,
+                });
+            }
         }
         if !s.index_count.is_multiple_of(3) {
             return Err(Invalid::SubMeshNotTriangles {
@@ -239,6 +236,22 @@ pub(crate) fn check_box(lo: [f32; 3], hi: [f32; 3]) -> Result<(), Invalid> {
     Ok(())
 }
 
+/// Checks a length that must be finite and positive (the frame's scale, the mouth width):
+/// `not_finite` when it is NaN or infinite, `not_positive(value)` when it is 0 or less.
+fn positive(
+    value: f32,
+    not_finite: Invalid,
+    not_positive: fn(f32) -> Invalid,
+) -> Result<(), Invalid> {
+    if !value.is_finite() {
+        return Err(not_finite);
+    }
+    if value <= 0.0 {
+        return Err(not_positive(value));
+    }
+    Ok(())
+}
+
 pub(crate) fn check_frame(frame: &HeadFrame) -> Result<(), Invalid> {
     let r = &frame.rotation;
     if !r.iter().flatten().all(|c| c.is_finite()) {
@@ -247,16 +260,13 @@ pub(crate) fn check_frame(frame: &HeadFrame) -> Result<(), Invalid> {
     if !frame.origin.iter().all(|c| c.is_finite()) {
         return Err(Invalid::FrameNotFinite { what: "origin" });
     }
-    if !frame.mm_per_unit.is_finite() {
-        return Err(Invalid::FrameNotFinite {
+    positive(
+        frame.mm_per_unit,
+        Invalid::FrameNotFinite {
             what: "mm_per_unit",
-        });
-    }
-    if frame.mm_per_unit <= 0.0 {
-        return Err(Invalid::BadScale {
-            value: frame.mm_per_unit,
-        });
-    }
+        },
+        |value| Invalid::BadScale { value },
+    )?;
     let mut deviation = 0.0f32;
     for i in 0..3 {
         for j in 0..3 {
@@ -290,16 +300,13 @@ pub(crate) fn check_rig(rig: &Rig, vertices: usize) -> Result<(), Invalid> {
             return Err(Invalid::RigNotFinite { what: name });
         }
     }
-    if !rig.mouth_width_mm.is_finite() {
-        return Err(Invalid::RigNotFinite {
+    positive(
+        rig.mouth_width_mm,
+        Invalid::RigNotFinite {
             what: "mouth width",
-        });
-    }
-    if rig.mouth_width_mm <= 0.0 {
-        return Err(Invalid::BadMouthWidth {
-            value: rig.mouth_width_mm,
-        });
-    }
+        },
+        |value| Invalid::BadMouthWidth { value },
+    )?;
     let landmarks = [
         ("upper inner-lip", rig.lip_pair[0]),
         ("lower inner-lip", rig.lip_pair[1]),
