@@ -17,6 +17,14 @@ pub const MAX_DESCRIPTION_BYTES: usize = 512;
 /// Most classes, visemes, or phones per class in a table.
 pub const MAX_ITEMS: usize = 1024;
 
+/// An error about the viseme or class `name`, named first in the message (`template`'s first
+/// `{}`), the other arguments `more` after it.
+fn named(item: Item, name: &str, template: &'static str, more: Vec<Arg>) -> LangError {
+    let mut args = vec![Arg::quoted(name)];
+    args.extend(more);
+    invalid(item, Message::new(template, args))
+}
+
 fn invalid(item: Item, message: Message) -> LangError {
     LangError::Invalid {
         item,
@@ -152,74 +160,60 @@ impl LanguageTable {
                 ));
             }
             if self.visemes[..i].iter().any(|w| w.name == v.name) {
-                return Err(invalid(
-                    item,
-                    Message::new("viseme {} is defined twice", vec![Arg::quoted(&v.name)]),
-                ));
+                return Err(named(item, &v.name, "viseme {} is defined twice", vec![]));
             }
             if let Some(a) = v.aperture_mm {
                 if !(a.is_finite() && (0.0..=30.0).contains(&a)) {
-                    return Err(invalid(
+                    return Err(named(
                         item,
-                        Message::new(
-                            "viseme {}: aperture_mm = {} is not in [0, 30]",
-                            vec![Arg::quoted(&v.name), Arg::from(a)],
-                        ),
+                        &v.name,
+                        "viseme {}: aperture_mm = {} is not in [0, 30]",
+                        vec![Arg::from(a)],
                     ));
                 }
                 if v.closure {
-                    return Err(invalid(
+                    return Err(named(
                         item,
-                        Message::new(
-                            "viseme {}: closure already sets the aperture to 0",
-                            vec![Arg::quoted(&v.name)],
-                        ),
+                        &v.name,
+                        "viseme {}: closure already sets the aperture to 0",
+                        vec![],
                     ));
                 }
             }
             if v.at.is_empty() || v.at.len() > 2 {
-                return Err(invalid(
+                return Err(named(
                     item,
-                    Message::new(
-                        "viseme {}: `at` needs 1 or 2 instants",
-                        vec![Arg::quoted(&v.name)],
-                    ),
+                    &v.name,
+                    "viseme {}: `at` needs 1 or 2 instants",
+                    vec![],
                 ));
             }
             for &a in &v.at {
                 if !(a.is_finite() && (0.0..1.0).contains(&a)) {
-                    return Err(invalid(
+                    return Err(named(
                         item,
-                        Message::new(
-                            "viseme {}: instant {} is not in [0, 1)",
-                            vec![Arg::quoted(&v.name), Arg::from(a)],
-                        ),
+                        &v.name,
+                        "viseme {}: instant {} is not in [0, 1)",
+                        vec![Arg::from(a)],
                     ));
                 }
             }
             if v.at.len() == 2 && v.at[0] >= v.at[1] {
-                return Err(invalid(
+                return Err(named(
                     item,
-                    Message::new(
-                        "viseme {}: instants must increase",
-                        vec![Arg::quoted(&v.name)],
-                    ),
+                    &v.name,
+                    "viseme {}: instants must increase",
+                    vec![],
                 ));
             }
             for (k, t) in v.targets.iter().enumerate() {
                 for &c in t {
                     if !(c.is_finite() && c.abs() <= MAX_TARGET_MM) {
-                        return Err(invalid(
+                        return Err(named(
                             item,
-                            Message::new(
-                                "viseme {}: P{} component {} mm is not within ±{} mm",
-                                vec![
-                                    Arg::quoted(&v.name),
-                                    Arg::from(k + 1),
-                                    Arg::from(c),
-                                    Arg::from(MAX_TARGET_MM),
-                                ],
-                            ),
+                            &v.name,
+                            "viseme {}: P{} component {} mm is not within ±{} mm",
+                            vec![Arg::from(k + 1), Arg::from(c), Arg::from(MAX_TARGET_MM)],
                         ));
                     }
                 }
@@ -231,113 +225,97 @@ impl LanguageTable {
             let item = Item::Class(i);
             check_name(item, "class name", &c.name)?;
             if c.name == "*" || c.name == PAUSE {
-                return Err(invalid(
+                return Err(named(
                     item,
-                    Message::new(
-                        "class name {} is reserved in patterns",
-                        vec![Arg::quoted(&c.name)],
-                    ),
+                    &c.name,
+                    "class name {} is reserved in patterns",
+                    vec![],
                 ));
             }
             if self.classes[..i].iter().any(|d| d.name == c.name) {
-                return Err(invalid(
-                    item,
-                    Message::new("class {} is defined twice", vec![Arg::quoted(&c.name)]),
-                ));
+                return Err(named(item, &c.name, "class {} is defined twice", vec![]));
             }
             let acts = self.classes.get(c.acts_as as usize).ok_or_else(|| {
-                invalid(
+                named(
                     item,
-                    Message::new(
-                        "class {}: acts_as index {} out of range",
-                        vec![Arg::quoted(&c.name), Arg::from(c.acts_as)],
-                    ),
+                    &c.name,
+                    "class {}: acts_as index {} out of range",
+                    vec![Arg::from(c.acts_as)],
                 )
             })?;
             if acts.acts_as != c.acts_as {
-                return Err(invalid(
+                return Err(named(
                     item,
-                    Message::new(
-                        "class {} acts as {}, which itself acts as another class",
-                        vec![Arg::quoted(&c.name), Arg::quoted(&acts.name)],
-                    ),
+                    &c.name,
+                    "class {} acts as {}, which itself acts as another class",
+                    vec![Arg::quoted(&acts.name)],
                 ));
             }
             if c.phones.is_empty() || c.phones.len() > MAX_ITEMS {
-                return Err(invalid(
+                return Err(named(
                     item,
-                    Message::new(
-                        "class {} needs 1..={} phones",
-                        vec![Arg::quoted(&c.name), Arg::from(MAX_ITEMS)],
-                    ),
+                    &c.name,
+                    "class {} needs 1..={} phones",
+                    vec![Arg::from(MAX_ITEMS)],
                 ));
             }
             for p in &c.phones {
                 check_name(item, "phone", p)?;
                 if p == PAUSE {
-                    return Err(invalid(
+                    return Err(named(
                         item,
-                        Message::new(
-                            "class {}: {} is the pause, not a phone",
-                            vec![Arg::quoted(&c.name), Arg::quoted(&PAUSE)],
-                        ),
+                        &c.name,
+                        "class {}: {} is the pause, not a phone",
+                        vec![Arg::quoted(&PAUSE)],
                     ));
                 }
                 phones.push((p.as_str(), i));
             }
             if c.default as usize >= nv {
-                return Err(invalid(
+                return Err(named(
                     item,
-                    Message::new(
-                        "class {}: default viseme index {} out of range",
-                        vec![Arg::quoted(&c.name), Arg::from(c.default)],
-                    ),
+                    &c.name,
+                    "class {}: default viseme index {} out of range",
+                    vec![Arg::from(c.default)],
                 ));
             }
             if c.rules.len() > MAX_ITEMS {
-                return Err(invalid(
-                    item,
-                    Message::new("class {}: too many rules", vec![Arg::quoted(&c.name)]),
-                ));
+                return Err(named(item, &c.name, "class {}: too many rules", vec![]));
             }
             for r in &c.rules {
                 if r.viseme as usize >= nv {
-                    return Err(invalid(
+                    return Err(named(
                         item,
-                        Message::new(
-                            "class {}: rule viseme index {} out of range",
-                            vec![Arg::quoted(&c.name), Arg::from(r.viseme)],
-                        ),
+                        &c.name,
+                        "class {}: rule viseme index {} out of range",
+                        vec![Arg::from(r.viseme)],
                     ));
                 }
                 if r.when.is_empty() || r.when.len() > MAX_ITEMS {
-                    return Err(invalid(
+                    return Err(named(
                         item,
-                        Message::new(
-                            "class {}: a rule needs 1..={} contexts",
-                            vec![Arg::quoted(&c.name), Arg::from(MAX_ITEMS)],
-                        ),
+                        &c.name,
+                        "class {}: a rule needs 1..={} contexts",
+                        vec![Arg::from(MAX_ITEMS)],
                     ));
                 }
                 for ctx in &r.when {
                     for slot in [&ctx.prev, &ctx.next] {
                         if let Slot::Classes(set) = slot {
                             if set.is_empty() || set.len() > MAX_ITEMS {
-                                return Err(invalid(
+                                return Err(named(
                                     item,
-                                    Message::new(
-                                        "class {}: empty or huge class set in a pattern",
-                                        vec![Arg::quoted(&c.name)],
-                                    ),
+                                    &c.name,
+                                    "class {}: empty or huge class set in a pattern",
+                                    vec![],
                                 ));
                             }
                             if let Some(bad) = set.iter().find(|&&s| s as usize >= nc) {
-                                return Err(invalid(
+                                return Err(named(
                                     item,
-                                    Message::new(
-                                        "class {}: pattern class index {} out of range",
-                                        vec![Arg::quoted(&c.name), Arg::from(bad)],
-                                    ),
+                                    &c.name,
+                                    "class {}: pattern class index {} out of range",
+                                    vec![Arg::from(bad)],
                                 ));
                             }
                         }
