@@ -20,17 +20,24 @@ fn files_in(d: &Path) -> Vec<String> {
     v
 }
 
+/// The bake of `mesh` writing all three outputs into `d`: `<stem>.vpk`, the preview
+/// `<stem>.png` and the report `<stem>.json`.
+fn bake_all(mesh: &Path, d: &Path, stem: &str) -> Command {
+    let mut c = Command::new(BIN);
+    c.arg(mesh)
+        .arg("-o")
+        .arg(d.join(format!("{stem}.vpk")))
+        .arg("--preview")
+        .arg(d.join(format!("{stem}.png")))
+        .arg("--report")
+        .arg(d.join(format!("{stem}.json")));
+    c
+}
+
 /// Runs the bake expecting failure; returns the single stderr line.
 fn fails(d: &Path, mesh: &Path, extra: &[&str], names: &str) -> String {
     let before = files_in(d);
-    let out = Command::new(BIN)
-        .arg(mesh)
-        .arg("-o")
-        .arg(d.join("out.vpk"))
-        .arg("--preview")
-        .arg(d.join("out.png"))
-        .arg("--report")
-        .arg(d.join("out.json"))
+    let out = bake_all(mesh, d, "out")
         .arg("-q")
         .args(extra)
         .output()
@@ -76,16 +83,7 @@ fn write(d: &Path, name: &str, bytes: &[u8]) -> PathBuf {
 #[test]
 fn bakes_mediapipe_with_preview_and_report() {
     let d = scratch("bake-cli-ok");
-    let out = Command::new(BIN)
-        .arg(mediapipe_obj())
-        .arg("-o")
-        .arg(d.join("face.vpk"))
-        .arg("--preview")
-        .arg(d.join("face.png"))
-        .arg("--report")
-        .arg(d.join("face.json"))
-        .output()
-        .unwrap();
+    let out = bake_all(&mediapipe_obj(), &d, "face").output().unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{err}");
     assert!(

@@ -121,26 +121,30 @@ fn check_rig(out: &BakeOutput, pts: &[Vec3], scale: f32, name: &str, no_flips: b
             .collect()
     };
     // Lower lip: the vertices around the middle of the outer lower-lip contour (58; towards
-    // the corners the jaw weight falls by design to 0.5 where the lips join).
-    let lower: Vec<usize> = near(to_head(58), 3.0);
-    assert!(!lower.is_empty(), "{name}: no vertex at the lower lip");
-    for &i in &lower {
-        assert!(
-            f[i].1 > 0.0 && f[i].0 == 0.0,
-            "{name}: lower lip vertex {i} {:?}",
-            f[i]
-        );
-        assert!(f[i].2 > 0.9, "{name}: lower lip vertex {i} jaw {}", f[i].2);
-    }
-    let upper: Vec<usize> = near(to_head(52), 3.0);
-    assert!(!upper.is_empty(), "{name}: no vertex at the upper lip");
-    for &i in &upper {
-        assert!(
-            f[i].0 > 0.0 && f[i].1 == 0.0,
-            "{name}: upper lip vertex {i} {:?}",
-            f[i]
-        );
-        assert!(f[i].2 < 0.1, "{name}: upper lip vertex {i} jaw {}", f[i].2);
+    // the corners the jaw weight falls by design to 0.5 where the lips join); upper lip: around
+    // the top of the upper lip (52). (iBUG point, lip, its factor and the other lip's, whether
+    // the jaw weight is right for it)
+    type OwnAndOther = fn(&(f32, f32, f32)) -> (f32, f32);
+    let lips: [(usize, &str, OwnAndOther, fn(f32) -> bool); 2] = [
+        (58, "lower", |v| (v.1, v.0), |jaw| jaw > 0.9),
+        (52, "upper", |v| (v.0, v.1), |jaw| jaw < 0.1),
+    ];
+    for (k, lip, own_and_other, jaw_ok) in lips {
+        let at_lip = near(to_head(k), 3.0);
+        assert!(!at_lip.is_empty(), "{name}: no vertex at the {lip} lip");
+        for &i in &at_lip {
+            let (own, other) = own_and_other(&f[i]);
+            assert!(
+                own > 0.0 && other == 0.0,
+                "{name}: {lip} lip vertex {i} {:?}",
+                f[i]
+            );
+            assert!(
+                jaw_ok(f[i].2),
+                "{name}: {lip} lip vertex {i} jaw {}",
+                f[i].2
+            );
+        }
     }
     // The nose: the most forward vertices within 20 mm of the midline, above the mouth.
     let tip = (0..head.len())
