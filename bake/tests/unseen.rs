@@ -124,8 +124,13 @@ fn check_rig(out: &BakeOutput, pts: &[Vec3], scale: f32, name: &str, no_flips: b
     // the corners the jaw weight falls by design to 0.5 where the lips join); upper lip: around
     // the top of the upper lip (52). (iBUG point, lip, its factor and the other lip's, whether
     // the jaw weight is right for it)
-    type OwnAndOther = fn(&(f32, f32, f32)) -> (f32, f32);
-    let lips: [(usize, &str, OwnAndOther, fn(f32) -> bool); 2] = [
+    type Lip = (
+        usize,
+        &'static str,
+        fn(&(f32, f32, f32)) -> (f32, f32),
+        fn(f32) -> bool,
+    );
+    let lips: [Lip; 2] = [
         (58, "lower", |v| (v.1, v.0), |jaw| jaw > 0.9),
         (52, "upper", |v| (v.0, v.1), |jaw| jaw < 0.1),
     ];
