@@ -351,10 +351,7 @@ fn external_buffers_nan_in_glb_and_unwritable_outputs() {
     let d = scratch("bake-cli-ext");
     // A .gltf whose buffer is a separate .bin next to it: the MediaPipe face in metres.
     let (v, f) = mediapipe();
-    let metres: Vec<[f32; 3]> = v
-        .iter()
-        .map(|p| [p[0] * 0.01, p[1] * 0.01, p[2] * 0.01])
-        .collect();
+    let metres = scaled(&v, 0.01);
     let glb_bytes = glb(&[("Face", metres.clone(), f.clone())], [0.0; 3], 1.0);
     // Split the .glb into its JSON and BIN chunks.
     let jlen = u32::from_le_bytes(glb_bytes[12..16].try_into().unwrap()) as usize;

@@ -11,10 +11,7 @@ fn million_triangle_head_bakes() {
     let (v, f) = ellipsoid_head_res(Mouth::Slit, false, 1200, 500);
     let tris: Vec<[u32; 3]> = f.iter().map(|t| [t[0], t[1], t[2]]).collect();
     assert!(tris.len() > 1_150_000);
-    let metres: Vec<[f32; 3]> = v
-        .iter()
-        .map(|p| [p[0] * 1e-3, p[1] * 1e-3, p[2] * 1e-3])
-        .collect();
+    let metres = scaled(&v, 1e-3);
     let bytes = glb(&[("Head", metres, tris)], [0.0, 0.0, 0.0], 1.0);
     if let Ok(path) = std::env::var("VISEMA_BAKE_LARGE_GLB") {
         std::fs::write(path, &bytes).unwrap();

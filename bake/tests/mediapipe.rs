@@ -289,10 +289,7 @@ fn same_face_in_m_dm_cm_mm_gives_the_same_rig() {
 fn glb_with_a_node_transform_bakes_like_the_obj() {
     let (v, f) = mediapipe();
     // Stored in half-metres under a node that scales by 2 and moves the face 1.6 m up.
-    let half_m: Vec<[f32; 3]> = v
-        .iter()
-        .map(|p| [p[0] * 0.02, p[1] * 0.02, p[2] * 0.02])
-        .collect();
+    let half_m = scaled(&v, 0.02);
     let bytes = glb(&[("Face", half_m, f)], [0.0, 1.6, 0.1], 0.5);
     let src = load(&bytes, MeshFormat::Glb, "face.glb");
     assert_eq!(src.parts[0].name, "Face");

@@ -20,10 +20,7 @@ fn try_bake(bytes: &[u8], format: MeshFormat, name: &str) {
 #[test]
 fn mutated_glb_never_panics() {
     let (v, f) = mediapipe();
-    let m: Vec<[f32; 3]> = v
-        .iter()
-        .map(|p| [p[0] * 0.01, p[1] * 0.01, p[2] * 0.01])
-        .collect();
+    let m = scaled(&v, 0.01);
     let good = glb(&[("Face", m, f)], [0.0; 3], 1.0);
     let mut rng = Lcg(7);
     for _ in 0..500 {

@@ -165,10 +165,7 @@ fn slit_head_in_metres_as_glb() {
     let parts: Vec<(&str, Vec<[f32; 3]>, Vec<[u32; 3]>)> = head_parts(Mouth::Slit, false)
         .into_iter()
         .map(|(n, v, f)| {
-            let v = v
-                .iter()
-                .map(|p| [p[0] * 1e-3, p[1] * 1e-3, p[2] * 1e-3])
-                .collect();
+            let v = scaled(&v, 1e-3);
             let f = f.iter().map(|t| [t[0], t[1], t[2]]).collect();
             (n, v, f)
         })

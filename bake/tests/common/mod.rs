@@ -203,6 +203,11 @@ pub fn ellipsoid_head_res(
     (pos, faces)
 }
 
+/// `v` scaled by `k` (a change of unit: 0.01 takes the MediaPipe face's centimetres to metres).
+pub fn scaled(v: &[[f32; 3]], k: f32) -> Vec<[f32; 3]> {
+    v.iter().map(|p| [p[0] * k, p[1] * k, p[2] * k]).collect()
+}
+
 /// A closed box (8 vertices, 12 triangles) centred at `c` with half sizes `h`.
 pub fn cuboid(c: [f32; 3], h: [f32; 3]) -> (Vec<[f32; 3]>, Vec<Vec<u32>>) {
     let mut v = Vec::new();
