@@ -221,13 +221,7 @@ mod tests {
         let mut off = s.found.clone();
         off.midline.x_mid += 4.0;
         let (f, line) = trace("r.glb", &s.surface, &s.fc, None, off).unwrap();
-        assert!(
-            line.warnings
-                .iter()
-                .any(|w| w.contains("midline was moved")),
-            "{:?}",
-            line.warnings
-        );
+        crate::testkit::assert_warned(&line.warnings, "midline was moved");
         assert!((f.midline.x_mid - s.found.midline.x_mid).abs() < 0.5);
         assert!(
             f.p1.method.ends_with("(on the mouth's middle)"),

@@ -7,6 +7,15 @@ use crate::frame::{FrameChoice, Unit};
 use crate::landmarks::{Found, Landmark, Midline};
 use crate::mouthline::{LinePoint, MouthLine};
 
+/// Asserts that one of a stage's `warnings` says `needle`.
+#[track_caller]
+pub fn assert_warned(warnings: &[String], needle: &str) {
+    assert!(
+        warnings.iter().any(|w| w.contains(needle)),
+        "no warning says {needle:?}: {warnings:?}"
+    );
+}
+
 /// The region spheroids of a mouth 48 mm wide with lips 8 mm high, corners 10 mm back, the
 /// subnasale 14 mm above, the sulcus 18 mm below, the nose tip 30 mm above and the chin 45 mm
 /// below.

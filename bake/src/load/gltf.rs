@@ -362,13 +362,7 @@ mod tests {
             "{:?}",
             m.normals
         );
-        assert!(
-            m.warnings
-                .iter()
-                .any(|w| w.contains("Points primitive skipped")),
-            "{:?}",
-            m.warnings
-        );
+        crate::testkit::assert_warned(&m.warnings, "Points primitive skipped");
         let p = &m.parts[0];
         assert_eq!(p.name, "teeth");
         let sources: Vec<NameSource> = p.names.iter().map(|n| n.source).collect();
