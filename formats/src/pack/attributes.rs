@@ -338,12 +338,7 @@ pub fn decode_vertices(
     let mut m = AttributeModels::default();
     code_vertices(d, &mut m, submeshes, indices, grid, codes)?;
     let max = grid.max;
-    if d.overrun() {
-        return Err(StreamError {
-            what: "attribute stream ends early",
-            value: d.position() as u64,
-        });
-    }
+    StreamError::if_overrun(d, "attribute stream ends early")?;
     if !codes.is_empty() {
         for a in 0..grid.axes {
             let (mut lo, mut hi) = (u32::MAX, 0u32);

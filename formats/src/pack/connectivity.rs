@@ -171,6 +171,21 @@ pub struct StreamError {
     pub value: u64,
 }
 
+impl StreamError {
+    /// `Err(what)` at the decoder's byte position when it has read past the end of its stream
+    /// (the range decoder pads with zeros, so a short stream decodes without failing).
+    #[inline]
+    pub(crate) fn if_overrun(d: &Decoder<'_>, what: &'static str) -> Result<(), StreamError> {
+        if d.overrun() {
+            return Err(StreamError {
+                what,
+                value: d.position() as u64,
+            });
+        }
+        Ok(())
+    }
+}
+
 impl SubMeshState {
     fn new(first: u32, count: u32) -> Self {
         SubMeshState {
@@ -383,12 +398,7 @@ pub fn decode_submesh(
     for t in out.chunks_exact_mut(3) {
         let tri = code_triangle(d, m, &mut st, None, [0; 3])?;
         t.copy_from_slice(&tri);
-        if d.overrun() {
-            return Err(StreamError {
-                what: "index stream ends early",
-                value: d.position() as u64,
-            });
-        }
+        StreamError::if_overrun(d, "index stream ends early")?;
     }
     Ok(())
 }

@@ -177,12 +177,7 @@ pub fn decode_corrections(
         }
         normals[v as usize] = n;
         previous = v as u64 + 1;
-        if d.overrun() {
-            return Err(StreamError {
-                what: "normal stream ends early",
-                value: d.position() as u64,
-            });
-        }
+        StreamError::if_overrun(d, "normal stream ends early")?;
     }
     Ok(())
 }
