@@ -60,6 +60,22 @@ fn assert_valid_result(p: &HeadPack, case: &dyn Fn() -> String) {
     assert!(again == bytes, "rewrite is not a fixpoint in {}", case());
 }
 
+/// Re-seals a mutated file and reads it: what the reader accepts must be a valid pack, what it
+/// refuses must be located. The error of a refusal.
+fn check_resealed(bad: &mut [u8], case: &dyn Fn() -> String) -> Option<PackError> {
+    reseal(bad);
+    match read_case(bad, case) {
+        Ok(p) => {
+            assert_valid_result(&p, case);
+            None
+        }
+        Err(e) => {
+            assert_located(&e, bad.len(), case);
+            Some(e)
+        }
+    }
+}
+
 /// The part of the file that byte `at` belongs to.
 fn region(sections: &[SectionInfo], at: usize) -> Section {
     if at < 32 {
@@ -309,18 +325,11 @@ fn resealed_mutations_never_panic_and_accepted_files_are_valid() {
                     what = format!("section count {c}");
                 }
             }
-            reseal(&mut bad);
             total += 1;
             let case = || format!("{name} round {round}: {what}");
-            match read_case(&bad, &case) {
-                Ok(p) => {
-                    ok += 1;
-                    assert_valid_result(&p, &case);
-                }
-                Err(e) => {
-                    err += 1;
-                    assert_located(&e, bad.len(), &case);
-                }
+            match check_resealed(&mut bad, &case) {
+                None => ok += 1,
+                Some(_) => err += 1,
             }
         }
     }
@@ -388,19 +397,14 @@ fn stream_mutations_never_panic_and_accepted_streams_are_valid() {
                     let at = s.offset + header + rng.below(s.length - header);
                     bad[at] ^= 1 + rng.below(255) as u8;
                 }
-                reseal(&mut bad);
                 total += 1;
                 let kind = String::from_utf8_lossy(&s.kind).into_owned();
                 let case = || format!("{name} {kind} round {round}: {k} byte changes");
-                match read_case(&bad, &case) {
-                    Ok(p) => {
-                        ok += 1;
-                        assert_valid_result(&p, &case);
-                    }
-                    Err(e) => {
+                match check_resealed(&mut bad, &case) {
+                    None => ok += 1,
+                    Some(e) => {
                         // The error is in a section (the changed one or one whose stream
                         // depends on it, e.g. the normal corrections on the triangles).
-                        assert_located(&e, bad.len(), &case);
                         assert!(
                             !matches!(
                                 e.section,
