@@ -1,8 +1,8 @@
 //! The canonical inventory and each alphabet's mapping onto it, on hand-written labels.
 
-use visema_formats::phone::{
-    self, Alphabet, DIPHTHONGS, INVENTORY, MapError, MapOptions, MapWarning,
-};
+mod transcript_support;
+
+use visema_formats::phone::{self, Alphabet, DIPHTHONGS, INVENTORY, MapError, MapWarning};
 use visema_formats::transcript::{Segment, Transcript};
 
 fn m(label: &str, a: Alphabet) -> Vec<&'static str> {
@@ -362,14 +362,7 @@ fn strict_and_lenient_unknown_labels() {
         e.to_string().contains("segment 2 (0.100-0.200 s): \"Q9\""),
         "{e}"
     );
-    let s = phone::map_transcript_with(
-        &t,
-        &MapOptions {
-            alphabet: Some(Alphabet::Ipa),
-            lenient: true,
-        },
-    )
-    .expect("lenient");
+    let s = transcript_support::map_lenient(&t, Some(Alphabet::Ipa)).expect("lenient");
     assert_eq!(
         s.phones.iter().map(|p| p.phone).collect::<Vec<_>>(),
         ["a", "_", "b", "_"]

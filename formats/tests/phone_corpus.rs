@@ -1,14 +1,12 @@
 //! Phone mapping of the real transcriptions vendored in `testdata/phones`.
 
-use visema_formats::phone::{self, Alphabet, MapError, MapOptions, MapWarning};
-use visema_formats::transcript::{self, ReadOptions, Transcript};
+mod transcript_support;
+
+use visema_formats::phone::{self, Alphabet, MapError, MapWarning};
+use visema_formats::transcript::Transcript;
 
 fn read(rel: &str, tier: Option<&str>) -> Transcript {
-    let path = visema_testkit::testdata("phones").join(rel);
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut o = ReadOptions::new(rel);
-    o.tier = tier.map(String::from);
-    transcript::read(&bytes, &o).unwrap_or_else(|e| panic!("{e}"))
+    transcript_support::read_corpus(rel, tier).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn labels(t: &Transcript) -> impl Iterator<Item = &str> {
@@ -148,14 +146,7 @@ fn unknown_labels_are_reported_with_index_and_time() {
         "{e}"
     );
     // Lenient: a pause in its place and a warning; the rest maps.
-    let seq = phone::map_transcript_with(
-        &t,
-        &MapOptions {
-            alphabet: None,
-            lenient: true,
-        },
-    )
-    .expect("lenient");
+    let seq = transcript_support::map_lenient(&t, None).expect("lenient");
     assert_eq!(seq.warnings.len(), 1);
     assert!(matches!(&seq.warnings[0], MapWarning::Unknown(u) if u.index == 7));
     let pt = seq

@@ -7,8 +7,8 @@
 mod transcript_support;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use transcript_support::{Rng, assert_valid_times, read, read_tier, seg};
-use visema_formats::phone::{self, Alphabet, MapError, MapOptions, MapWarning};
+use transcript_support::{Rng, assert_valid_times, map_lenient, read, read_tier, seg};
+use visema_formats::phone::{self, Alphabet, MapError, MapWarning};
 use visema_formats::transcript::{
     self, ErrorKind, Format, ReadOptions, Transcript, TranscriptError,
 };
@@ -166,14 +166,7 @@ fn gentle_disfluencies_are_read_and_oov_words_are_unknown_labels() {
         }
         other => panic!("expected an unknown label, got {other:?}"),
     }
-    let lenient = phone::map_transcript_with(
-        &t,
-        &MapOptions {
-            alphabet: Some(Alphabet::Arpabet),
-            lenient: true,
-        },
-    )
-    .expect("lenient");
+    let lenient = map_lenient(&t, Some(Alphabet::Arpabet)).expect("lenient");
     assert!(matches!(lenient.warnings.as_slice(), [MapWarning::Unknown(u)] if u.label == "oov"));
     assert!(
         lenient
@@ -569,15 +562,9 @@ fn mutated_fixtures_never_panic_and_what_reads_is_valid() {
                 Ok(t) => {
                     oks += 1;
                     assert_valid_times(&t, &case);
-                    let lenient = MapOptions {
-                        alphabet: None,
-                        lenient: true,
-                    };
-                    catch_unwind(AssertUnwindSafe(|| {
-                        phone::map_transcript_with(&t, &lenient)
-                    }))
-                    .unwrap_or_else(|_| panic!("{case}: mapper panicked"))
-                    .unwrap_or_else(|e| panic!("{case}: lenient mapping failed: {e}"));
+                    catch_unwind(AssertUnwindSafe(|| map_lenient(&t, None)))
+                        .unwrap_or_else(|_| panic!("{case}: mapper panicked"))
+                        .unwrap_or_else(|e| panic!("{case}: lenient mapping failed: {e}"));
                 }
                 Err(e) => {
                     errs += 1;
@@ -633,12 +620,9 @@ fn mfa_json(tiers: &[(&str, &Transcript)], end: f64) -> String {
 
 #[test]
 fn a_real_mfa_alignment_reads_the_same_as_json_and_as_textgrid() {
-    let path = transcript_support::corpus_phones().join("mfa-en/mfa_michael.TextGrid");
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut o = ReadOptions::new("mfa_michael.TextGrid");
-    let phones = transcript::read(&bytes, &o).expect("phones tier");
-    o.tier = Some("words".into());
-    let words = transcript::read(&bytes, &o).expect("words tier");
+    let file = "mfa-en/mfa_michael.TextGrid";
+    let phones = transcript_support::read_corpus(file, None).expect("phones tier");
+    let words = transcript_support::read_corpus(file, Some("words")).expect("words tier");
     assert_eq!(phones.segments.len(), 18, "the file's phones tier");
     assert_eq!(words.segments.len(), 3, "the file's words tier");
 

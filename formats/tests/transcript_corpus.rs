@@ -11,13 +11,7 @@ fn phones_dir() -> PathBuf {
     transcript_support::corpus_phones()
 }
 
-fn read(rel: &str, tier: Option<&str>) -> Result<Transcript, transcript::TranscriptError> {
-    let path = phones_dir().join(rel);
-    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut o = ReadOptions::new(rel);
-    o.tier = tier.map(String::from);
-    transcript::read(&bytes, &o)
-}
+use transcript_support::read_corpus as read;
 
 /// (file, tier, segment count, first start s, last end s).
 const PINNED: &[(&str, Option<&str>, usize, f64, f64)] = &[

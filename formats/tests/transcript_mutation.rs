@@ -10,7 +10,6 @@ mod transcript_support;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::PathBuf;
 use transcript_support::{Rng, assert_valid_times};
-use visema_formats::phone::{self, MapOptions};
 use visema_formats::transcript::{self, ErrorKind, ReadOptions, Transcript};
 
 fn corpus() -> Vec<(String, Vec<u8>)> {
@@ -196,14 +195,7 @@ fn positionless(k: &ErrorKind) -> bool {
 
 fn check_valid(t: &Transcript, case: &str) {
     assert_valid_times(t, case);
-    let seq = phone::map_transcript_with(
-        t,
-        &MapOptions {
-            alphabet: None,
-            lenient: true,
-        },
-    )
-    .expect("lenient never fails on valid times");
+    let seq = transcript_support::map_lenient(t, None).expect("lenient never fails on valid times");
     for w in seq.phones.windows(2) {
         assert!(
             w[0].end <= w[1].start + 1e-9 && w[0].end > w[0].start,

@@ -1,10 +1,11 @@
-//! What the transcript tests share: a deterministic PRNG for mutation loops, the path of the
-//! real transcriptions vendored in `testdata/phones`, reading a fixture string, building the
-//! segments a test expects, and the check every transcript that reads must pass.
+//! What the transcript and phone tests share: a deterministic PRNG for mutation loops, the real
+//! transcriptions vendored in `testdata/phones`, reading a fixture string, building the segments
+//! a test expects, the check every transcript that reads must pass, and the lenient mapping.
 
 #![allow(dead_code, reason = "each test file uses the part it needs")]
 
 use std::path::PathBuf;
+use visema_formats::phone::{self, Alphabet, MapError, MapOptions, PhoneSequence};
 use visema_formats::transcript::{self, ReadOptions, Segment, Transcript, TranscriptError};
 
 /// The tests' deterministic PRNG (SplitMix64), for the mutation loops.
@@ -55,4 +56,26 @@ pub fn assert_valid_times(t: &Transcript, case: &str) {
             );
         }
     }
+}
+
+/// Reads the corpus file `rel` (a path below `testdata/phones`), its tier `tier` or the default
+/// one. A file that cannot be read fails the test.
+pub fn read_corpus(rel: &str, tier: Option<&str>) -> Result<Transcript, TranscriptError> {
+    let path = corpus_phones().join(rel);
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut o = ReadOptions::new(rel);
+    o.tier = tier.map(String::from);
+    transcript::read(&bytes, &o)
+}
+
+/// Maps `t` leniently (unknown labels become pauses, with a warning) in `alphabet`, or the
+/// detected one.
+pub fn map_lenient(t: &Transcript, alphabet: Option<Alphabet>) -> Result<PhoneSequence, MapError> {
+    phone::map_transcript_with(
+        t,
+        &MapOptions {
+            alphabet,
+            lenient: true,
+        },
+    )
 }
