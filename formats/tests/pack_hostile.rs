@@ -5,8 +5,8 @@
 mod pack_support;
 
 use pack_support::{
-    assert_rejected_at, entry, put_f32, put_u32, put_u64, read_edited, read_sealed, reseal,
-    sample_pack, sections_of, with_section,
+    assert_rejected_at, check_versions, entry, put_f32, put_u32, put_u64, read_edited, read_sealed,
+    reseal, sample_pack, sections_of, with_section,
 };
 use visema_formats::pack::range::{Coder, Encoder, UintModel};
 use visema_formats::pack::{
@@ -55,18 +55,8 @@ fn not_a_pack() {
 #[test]
 fn versions() {
     let (p, b) = good();
-    assert_rejected_at(
-        &b,
-        |t| t[8] = 3,
-        8,
-        K::UnsupportedVersion { major: 3, minor: 0 },
-    );
-    // A newer minor version of major 2 reads: minors only add optional sections.
-    let mut v27 = b.clone();
-    v27[10] = 7;
-    reseal(&mut v27);
-    assert_eq!(pack::read(&v27).unwrap(), pack::quantized(&p).unwrap());
-    assert_eq!(PackView::open(&v27).unwrap().version(), (2, 7));
+    // Major 3 is unknown; a newer minor version of major 2 reads.
+    assert_eq!(check_versions(&b), pack::quantized(&p).unwrap());
     // A v2 file labelled v1 does not pass for one: v1's required sections and layouts differ.
     let mut v1 = b.clone();
     v1[8] = 1;

@@ -7,8 +7,8 @@
 mod pack_support;
 
 use pack_support::{
-    assert_rejected_at, content_digest, entry, put_f32, put_u32, read_edited, read_sealed, reseal,
-    sample_pack,
+    assert_rejected_at, check_versions, content_digest, entry, put_f32, put_u32, read_edited,
+    read_sealed, sample_pack,
 };
 use visema_formats::pack::{self, HeadPack, Invalid, PackErrorKind as K, PackView, Role, Section};
 
@@ -104,19 +104,8 @@ fn every_single_bit_flip_of_a_v1_pack_is_rejected() {
 #[test]
 fn v1_versions() {
     let (p, b) = good();
-    // A newer minor version of major 1 reads: minors only add optional sections.
-    let mut v17 = b.clone();
-    v17[10] = 7;
-    reseal(&mut v17);
-    assert_eq!(content_digest(&pack::read(&v17).unwrap()), V1_SAMPLE_DIGEST);
-    assert_eq!(PackView::open(&v17).unwrap().version(), (1, 7));
-    // Major 3 is unknown.
-    assert_rejected_at(
-        &b,
-        |t| t[8] = 3,
-        8,
-        K::UnsupportedVersion { major: 3, minor: 0 },
-    );
+    // Major 3 is unknown; a newer minor version of major 1 reads.
+    assert_eq!(content_digest(&check_versions(&b)), V1_SAMPLE_DIGEST);
     let _ = p;
 }
 

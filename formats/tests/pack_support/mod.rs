@@ -402,6 +402,26 @@ pub fn read_edited(b: &[u8], edit: impl FnOnce(&mut Vec<u8>)) -> visema_formats:
     read_sealed(t)
 }
 
+/// The version checks of a pack of either major: relabelled as major 3 (re-sealed) it is
+/// refused at byte 8; relabelled as minor 7 of its own major it must open as that version and
+/// read (minors only add optional sections). What the minor-7 file reads to.
+#[track_caller]
+pub fn check_versions(b: &[u8]) -> HeadPack {
+    assert_rejected_at(
+        b,
+        |t| t[8] = 3,
+        8,
+        visema_formats::pack::PackErrorKind::UnsupportedVersion { major: 3, minor: 0 },
+    );
+    let mut t = b.to_vec();
+    t[10] = 7;
+    reseal(&mut t);
+    let major = u16::from_le_bytes([b[8], b[9]]);
+    let view = visema_formats::pack::PackView::open(&t).unwrap();
+    assert_eq!(view.version(), (major, 7));
+    visema_formats::pack::read(&t).unwrap()
+}
+
 /// Asserts that a copy of `b` changed by `edit` (re-sealed) is refused with `kind`, located at
 /// byte `offset`.
 #[track_caller]
