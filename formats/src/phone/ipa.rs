@@ -93,6 +93,16 @@ fn letter(c: char) -> Option<&'static [&'static str]> {
     })
 }
 
+/// The IPA letter `s` (one character) as canonical units: what a symbol of an ASCII alphabet
+/// (X-SAMPA, espeak) means when it is written as the IPA letter it stands for.
+pub(super) fn letter_of(s: &str) -> Option<&'static [&'static str]> {
+    let mut cs = s.chars();
+    match (cs.next(), cs.next()) {
+        (Some(c), None) => letter(c),
+        _ => None,
+    }
+}
+
 /// Marks that carry nothing a viseme needs.
 fn ignored(c: char) -> bool {
     matches!(
