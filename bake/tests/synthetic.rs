@@ -95,13 +95,7 @@ fn check_head(out: &visema_bake::BakeOutput, expect_kind: &str) {
     }
     // A 15-degree opening: no flipped triangle, bounded stretch.
     let w: Vec<f32> = f.iter().map(|x| x.2).collect();
-    let opened = open_jaw(&out.pack, &head, &w, 15.0);
-    let (stretch, flips) = stretch_and_flips(
-        &out.pack,
-        &head,
-        &opened,
-        &out.report.mouth.joining_triangle_ids,
-    );
+    let (stretch, flips) = jaw_opening_strain(out, &w, 15.0);
     assert_eq!(flips, 0);
     assert!(stretch < 2.2, "stretch {stretch}");
 }
@@ -171,10 +165,7 @@ fn slit_head_in_metres_as_glb() {
     let parts: Vec<(&str, Vec<[f32; 3]>, Vec<[u32; 3]>)> = head_parts(Mouth::Slit, false)
         .into_iter()
         .map(|(n, v, f)| {
-            let v = v
-                .iter()
-                .map(|p| [p[0] * 1e-3, p[1] * 1e-3, p[2] * 1e-3])
-                .collect();
+            let v = scaled(&v, 1e-3);
             let f = f.iter().map(|t| [t[0], t[1], t[2]]).collect();
             (n, v, f)
         })

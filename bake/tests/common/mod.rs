@@ -203,6 +203,11 @@ pub fn ellipsoid_head_res(
     (pos, faces)
 }
 
+/// `v` scaled by `k` (a change of unit: 0.01 takes the MediaPipe face's centimetres to metres).
+pub fn scaled(v: &[[f32; 3]], k: f32) -> Vec<[f32; 3]> {
+    v.iter().map(|p| [p[0] * k, p[1] * k, p[2] * k]).collect()
+}
+
 /// A closed box (8 vertices, 12 triangles) centred at `c` with half sizes `h`.
 pub fn cuboid(c: [f32; 3], h: [f32; 3]) -> (Vec<[f32; 3]>, Vec<Vec<u32>>) {
     let mut v = Vec::new();
@@ -292,6 +297,20 @@ pub fn stretch_and_flips(
         }
     }
     (max_ratio, flips)
+}
+
+/// (max edge stretch ratio, number of flipped triangles) of the skin of `out` when its jaw
+/// opens `deg` degrees with the per-vertex jaw weights `w`, outside the triangles across the
+/// mouth line (which open).
+pub fn jaw_opening_strain(out: &BakeOutput, w: &[f32], deg: f32) -> (f32, usize) {
+    let head = head_positions(&out.pack);
+    let opened = open_jaw(&out.pack, &head, w, deg);
+    stretch_and_flips(
+        &out.pack,
+        &head,
+        &opened,
+        &out.report.mouth.joining_triangle_ids,
+    )
 }
 
 /// A small deterministic generator (no dependency, same sequence everywhere).

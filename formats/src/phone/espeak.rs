@@ -58,56 +58,36 @@ fn symbol(s: &str) -> Option<&'static [&'static str]> {
         "p-" | "ph" => &["p"],
         "t-" | "c2" => &["t"],
         "s2" => &["s"],
+        // one character: the IPA letters they are (see `super::ipa`)
+        "a" | "e" | "i" | "o" | "u" | "p" | "b" | "t" | "d" | "k" | "c" | "q" | "g" | "f" | "v"
+        | "s" | "z" | "x" | "h" | "m" | "n" | "l" | "r" | "j" | "w" => {
+            return super::ipa::letter_of(s);
+        }
         // one character: vowels
-        "a" => &["a"],
         "&" => &["ɐ"],
         "A" => &["ɑ"],
-        "e" => &["e"],
         "E" => &["ɛ"],
-        "i" => &["i"],
         "I" => &["ɪ"],
         "y" => &["ɪ"],
         "Y" => &["o"],
-        "o" => &["o"],
         "O" => &["ɔ"],
-        "u" => &["u"],
         "U" => &["ʊ"],
         "@" => &["ə"],
         // one character: consonants
-        "p" => &["p"],
-        "b" => &["b"],
         "B" => &["b"],
-        "t" => &["t"],
-        "d" => &["d"],
-        "k" => &["k"],
-        "c" => &["k"],
-        "q" => &["k"],
-        "g" => &["g"],
         "J" => &["g"],
-        "f" => &["f"],
-        "v" => &["v"],
         "T" => &["θ"],
         "D" => &["ð"],
-        "s" => &["s"],
-        "z" => &["z"],
         "S" => &["ʃ"],
         "Z" => &["ʒ"],
         "C" => &["j"],
-        "x" => &["x"],
         "X" => &["χ"],
         "Q" => &["ɣ"],
-        "h" => &["h"],
-        "m" => &["m"],
-        "n" => &["n"],
         "N" => &["ŋ"],
-        "l" => &["l"],
         "L" => &["l"],
-        "r" => &["r"],
         "R" => &["ɾ"],
         "*" => &["ɾ"],
-        "j" => &["j"],
         ";" => &["j"],
-        "w" => &["w"],
         "?" => &["ʔ"],
         _ => return None,
     })
@@ -115,30 +95,17 @@ fn symbol(s: &str) -> Option<&'static [&'static str]> {
 
 /// Parses an espeak-ng mnemonic label; `Err(char index)` at the first symbol not understood.
 pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize> {
-    let mut out: alloc::vec::Vec<&'static str> = alloc::vec::Vec::new();
-    let b = label.as_bytes();
-    let mut i = 0usize;
     let mut nasal = false;
-    while let Some(&c) = b.get(i) {
-        if !c.is_ascii() {
-            return Err(label.get(..i).map_or(0, |p| p.chars().count()));
-        }
-        match c {
+    let mut out = super::alphabet::read_ascii_symbols(label, symbol, |b, i, _| {
+        Ok(match b[i] {
             b'~' => {
                 nasal = true;
-                i += 1;
-                continue;
+                1
             }
-            b'\'' | b',' | b'%' | b'=' | b':' | b' ' | b'\t' => {
-                i += 1;
-                continue;
-            }
-            _ => {}
-        }
-        let (us, len) = super::alphabet::longest_symbol(label, i, symbol).ok_or(i)?;
-        out.extend_from_slice(us);
-        i += len;
-    }
+            b'\'' | b',' | b'%' | b'=' | b':' | b' ' | b'\t' => 1,
+            _ => 0,
+        })
+    })?;
     if nasal {
         // espeak writes the tilde once, after the label's vowels (`&U~`, `oI~`, `&~`).
         for u in out.iter_mut() {

@@ -93,6 +93,16 @@ fn letter(c: char) -> Option<&'static [&'static str]> {
     })
 }
 
+/// The IPA letter `s` (one character) as canonical units: what a symbol of an ASCII alphabet
+/// (X-SAMPA, espeak) means when it is written as the IPA letter it stands for.
+pub(super) fn letter_of(s: &str) -> Option<&'static [&'static str]> {
+    let mut cs = s.chars();
+    match (cs.next(), cs.next()) {
+        (Some(c), None) => letter(c),
+        _ => None,
+    }
+}
+
 /// Marks that carry nothing a viseme needs.
 fn ignored(c: char) -> bool {
     matches!(
@@ -117,11 +127,7 @@ pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize>
     for (i, c) in label.chars().enumerate() {
         if c == '\u{303}' {
             // Nasal tilde: nasalise the vowel or glide before it; on a consonant it is dropped.
-            if let Some(last) = out.last_mut()
-                && let Some(n) = super::inventory::nasal_of(last)
-            {
-                *last = n;
-            }
+            super::inventory::nasalise_last(&mut out);
             continue;
         }
         if c == '\u{2DE}' {

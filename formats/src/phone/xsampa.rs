@@ -51,21 +51,21 @@ fn symbol(s: &str) -> Option<&'static [&'static str]> {
         "3\\" => &["ɔ"],
         "I\\" => &["ɪ"],
         "U\\" => &["ʊ"],
+        // one character: the IPA letters they are (see `super::ipa`)
+        "i" | "y" | "u" | "e" | "o" | "a" | "p" | "b" | "t" | "d" | "c" | "k" | "g" | "q" | "m"
+        | "n" | "r" | "f" | "v" | "s" | "z" | "x" | "h" | "j" | "l" | "w" => {
+            return super::ipa::letter_of(s);
+        }
         // one character: vowels
-        "i" => &["i"],
-        "y" => &["y"],
         "1" => &["i"],
         "}" => &["u"],
         "M" => &["u"],
-        "u" => &["u"],
         "I" => &["ɪ"],
         "Y" => &["y"],
         "U" => &["ʊ"],
-        "e" => &["e"],
         "2" => &["o"],
         "8" => &["o"],
         "7" => &["o"],
-        "o" => &["o"],
         "E" => &["ɛ"],
         "9" => &["ɔ"],
         "3" => &["ə"],
@@ -73,50 +73,29 @@ fn symbol(s: &str) -> Option<&'static [&'static str]> {
         "O" => &["ɔ"],
         "{" => &["æ"],
         "6" => &["ɐ"],
-        "a" => &["a"],
         "&" => &["ɒ"],
         "A" => &["ɑ"],
         "Q" => &["ɒ"],
         "@" => &["ə"],
         // one character: consonants
-        "p" => &["p"],
-        "b" => &["b"],
-        "t" => &["t"],
-        "d" => &["d"],
-        "c" => &["k"],
-        "k" => &["k"],
-        "g" => &["g"],
-        "q" => &["k"],
         "?" => &["ʔ"],
-        "m" => &["m"],
         "F" => &["m"],
-        "n" => &["n"],
         "J" => &["ɲ"],
         "N" => &["ŋ"],
-        "r" => &["r"],
         "4" => &["ɾ"],
         "B" => &["b"],
-        "f" => &["f"],
-        "v" => &["v"],
         "P" => &["v"],
         "T" => &["θ"],
         "D" => &["ð"],
-        "s" => &["s"],
-        "z" => &["z"],
         "S" => &["ʃ"],
         "Z" => &["ʒ"],
         "C" => &["j"],
-        "x" => &["x"],
         "G" => &["ɣ"],
         "X" => &["χ"],
         "R" => &["ʁ"],
-        "h" => &["h"],
         "K" => &["l"],
-        "j" => &["j"],
-        "l" => &["l"],
         "L" => &["ʎ"],
         "5" => &["l"],
-        "w" => &["w"],
         "W" => &["w"],
         "H" => &["w"],
         _ => return None,
@@ -125,50 +104,26 @@ fn symbol(s: &str) -> Option<&'static [&'static str]> {
 
 /// Parses an X-SAMPA label; `Err(char index)` at the first symbol not understood.
 pub(crate) fn parse(label: &str) -> Result<alloc::vec::Vec<&'static str>, usize> {
-    let mut out: alloc::vec::Vec<&'static str> = alloc::vec::Vec::new();
-    let b = label.as_bytes();
-    let mut i = 0usize;
-    let nasalise = |out: &mut alloc::vec::Vec<&'static str>| {
-        if let Some(last) = out.last_mut()
-            && let Some(n) = super::inventory::nasal_of(last)
-        {
-            *last = n;
-        }
-    };
-    while let Some(&c) = b.get(i) {
-        if !c.is_ascii() {
-            return Err(label.get(..i).map_or(0, |p| p.chars().count()));
-        }
-        match c {
+    super::alphabet::read_ascii_symbols(label, symbol, |b, i, out| {
+        Ok(match b[i] {
             b'~' => {
-                nasalise(&mut out);
-                i += 1;
-                continue;
+                super::inventory::nasalise_last(out);
+                1
             }
-            b'"' | b'%' | b'\'' | b'=' | b'.' | b'-' | b'|' | b' ' | b'\t' => {
-                i += 1;
-                continue;
-            }
-            b':' => {
-                i += if b.get(i + 1) == Some(&b'\\') { 2 } else { 1 };
-                continue;
-            }
-            b'_' => {
-                // Diacritic `_x` (or `_?\`); `_~` nasalises.
-                match b.get(i + 1) {
-                    Some(b'~') => nasalise(&mut out),
-                    Some(b'?') if b.get(i + 2) == Some(&b'\\') => i += 1,
-                    Some(_) => {}
-                    None => return Err(i),
+            b'"' | b'%' | b'\'' | b'=' | b'.' | b'-' | b'|' | b' ' | b'\t' => 1,
+            b':' if b.get(i + 1) == Some(&b'\\') => 2,
+            b':' => 1,
+            // Diacritic `_x` (or `_?\`); `_~` nasalises.
+            b'_' => match b.get(i + 1) {
+                Some(b'~') => {
+                    super::inventory::nasalise_last(out);
+                    2
                 }
-                i += 2;
-                continue;
-            }
-            _ => {}
-        }
-        let (us, len) = super::alphabet::longest_symbol(label, i, symbol).ok_or(i)?;
-        out.extend_from_slice(us);
-        i += len;
-    }
-    Ok(out)
+                Some(b'?') if b.get(i + 2) == Some(&b'\\') => 3,
+                Some(_) => 2,
+                None => return Err(i),
+            },
+            _ => 0,
+        })
+    })
 }
