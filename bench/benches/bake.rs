@@ -3,20 +3,13 @@
 //! the `visema-bench` binary prints them.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use visema_bench::workload::{SIZES, bake_glb, minimal_glb};
+use visema_bench::workload::{bake_glb, bench_sizes, minimal_glb};
 use visema_headgen::{self as headgen, HeadParams};
-
-fn sizes() -> Vec<usize> {
-    std::env::var("VISEMA_BENCH_SIZES")
-        .ok()
-        .and_then(|v| v.split(',').map(|s| s.trim().parse().ok()).collect())
-        .unwrap_or_else(|| SIZES.to_vec())
-}
 
 fn bake(c: &mut Criterion) {
     let mut g = c.benchmark_group("bake");
     g.sample_size(10);
-    for n in sizes() {
+    for n in bench_sizes() {
         let head = match headgen::generate(&HeadParams { triangles: n }) {
             Ok(h) => h,
             Err(e) => {

@@ -3,17 +3,10 @@
 //! `visema-bench` binary's `frame_ns`; `VISEMA_BENCH_SIZES=10000,100000` to choose sizes).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use visema_bench::workload::{SIZES, Workload};
-
-fn sizes() -> Vec<usize> {
-    std::env::var("VISEMA_BENCH_SIZES")
-        .ok()
-        .and_then(|v| v.split(',').map(|s| s.trim().parse().ok()).collect())
-        .unwrap_or_else(|| SIZES.to_vec())
-}
+use visema_bench::workload::{Workload, bench_sizes};
 
 fn frame(c: &mut Criterion) {
-    for n in sizes() {
+    for n in bench_sizes() {
         let w = match Workload::build(n) {
             Ok(w) => w,
             Err(e) => {

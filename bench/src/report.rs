@@ -211,24 +211,26 @@ impl Results {
             goals::VS_COPY,
             "copy",
         );
-        let r = ratio(|f| f.dense_blendshapes, false);
-        g.push(Goal {
-            text: format!(
-                "100k: visema ≥ {}× faster than dense blend shapes (upper bound)",
-                goals::VS_DENSE
+        // The upper bounds: visema at least `limit` times faster than the baseline.
+        for (what, f, limit) in [
+            (
+                "dense blend shapes",
+                (|f| f.dense_blendshapes) as fn(&FrameNs) -> f64,
+                goals::VS_DENSE,
             ),
-            measured: r.map_or("not run".into(), |r| format!("{r:.1}×")),
-            met: r.map(|r| r >= goals::VS_DENSE),
-        });
-        let r = ratio(|f| f.spheroids_per_frame, false);
-        g.push(Goal {
-            text: format!(
-                "100k: visema ≥ {}× faster than spheroids per frame (upper bound)",
-                goals::VS_SPHEROIDS
+            (
+                "spheroids per frame",
+                |f| f.spheroids_per_frame,
+                goals::VS_SPHEROIDS,
             ),
-            measured: r.map_or("not run".into(), |r| format!("{r:.1}×")),
-            met: r.map(|r| r >= goals::VS_SPHEROIDS),
-        });
+        ] {
+            let r = ratio(f, false);
+            g.push(Goal {
+                text: format!("100k: visema ≥ {limit}× faster than {what} (upper bound)"),
+                measured: r.map_or("not run".into(), |r| format!("{r:.1}×")),
+                met: r.map(|r| r >= limit),
+            });
+        }
         let b = nearest(&self.sizes, 1_000_000).map(|s| s.bake_total_ms);
         g.push(Goal {
             text: "1M-triangle bake under 5 s (2 cores)".into(),

@@ -22,6 +22,15 @@ pub const SIZES: [usize; 3] = [10_000, 100_000, 1_000_000];
 /// The triangle counts of `--quick`.
 pub const QUICK_SIZES: [usize; 2] = [10_000, 100_000];
 
+/// The sizes the criterion benches run: `VISEMA_BENCH_SIZES` (triangle counts, comma
+/// separated), else [`SIZES`].
+pub fn bench_sizes() -> Vec<usize> {
+    std::env::var("VISEMA_BENCH_SIZES")
+        .ok()
+        .and_then(|v| v.split(',').map(|s| s.trim().parse().ok()).collect())
+        .unwrap_or_else(|| SIZES.to_vec())
+}
+
 /// Number of morph targets of the dense blend-shape baseline (one per viseme, as blend-shape
 /// lip-sync rigs have).
 pub const DENSE_TARGETS: usize = 15;
@@ -200,27 +209,14 @@ impl Workload {
         drop(head);
         let (out, bake) = bake_glb(&glb)?;
         let pack = step("decoding the pack", pack::read(&out.bytes))?;
-        let mm = f64::from(pack.frame.mm_per_unit);
-        let max_position_error_mm = out
-            .pack
-            .mesh
-            .positions
-            .iter()
-            .zip(&pack.mesh.positions)
-            .map(|(a, b)| {
-                let d: f64 = (0..3)
-                    .map(|k| (f64::from(a[k]) - f64::from(b[k])).powi(2))
-                    .sum();
-                d.sqrt() * mm
-            })
-            .fold(0.0, f64::max);
+        let max_position_error_mm = crate::packsize::max_error_mm(&out.pack, &pack);
         let bound = pack::position_error_bound(&out.pack);
         let position_error_bound_mm = bound
             .iter()
             .map(|c| f64::from(*c).powi(2))
             .sum::<f64>()
             .sqrt()
-            * mm;
+            * f64::from(pack.frame.mm_per_unit);
         let table = step("loading the pt-BR table", builtin_table("pt-BR"))?;
         let player = step("building the player", Player::new(&pack, table))?;
         let dense = dense_from_player(&player)?;
