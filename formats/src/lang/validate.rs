@@ -25,6 +25,20 @@ fn named(item: Item, name: &str, template: &'static str, more: Vec<Arg>) -> Lang
     invalid(item, Message::new(template, args))
 }
 
+/// `Ok` when a list of `len` items of the thing `name` is not empty and at most [`MAX_ITEMS`]
+/// long; else the error `template`, which names the thing and then the limit.
+fn count_within(
+    item: Item,
+    name: &str,
+    len: usize,
+    template: &'static str,
+) -> Result<(), LangError> {
+    if len == 0 || len > MAX_ITEMS {
+        return Err(named(item, name, template, vec![Arg::from(MAX_ITEMS)]));
+    }
+    Ok(())
+}
+
 fn invalid(item: Item, message: Message) -> LangError {
     LangError::Invalid {
         item,
@@ -251,14 +265,12 @@ impl LanguageTable {
                     vec![Arg::quoted(&acts.name)],
                 ));
             }
-            if c.phones.is_empty() || c.phones.len() > MAX_ITEMS {
-                return Err(named(
-                    item,
-                    &c.name,
-                    "class {} needs 1..={} phones",
-                    vec![Arg::from(MAX_ITEMS)],
-                ));
-            }
+            count_within(
+                item,
+                &c.name,
+                c.phones.len(),
+                "class {} needs 1..={} phones",
+            )?;
             for p in &c.phones {
                 check_name(item, "phone", p)?;
                 if p == PAUSE {
@@ -291,14 +303,12 @@ impl LanguageTable {
                         vec![Arg::from(r.viseme)],
                     ));
                 }
-                if r.when.is_empty() || r.when.len() > MAX_ITEMS {
-                    return Err(named(
-                        item,
-                        &c.name,
-                        "class {}: a rule needs 1..={} contexts",
-                        vec![Arg::from(MAX_ITEMS)],
-                    ));
-                }
+                count_within(
+                    item,
+                    &c.name,
+                    r.when.len(),
+                    "class {}: a rule needs 1..={} contexts",
+                )?;
                 for ctx in &r.when {
                     for slot in [&ctx.prev, &ctx.next] {
                         if let Slot::Classes(set) = slot {
