@@ -191,6 +191,24 @@ impl Rng {
     }
 }
 
+/// The 8 corners of the axis-aligned box from `lo` to `hi` (the caller's units and frame):
+/// corner `k` takes `hi` on axis `a` when bit `a` of `k` is set (x 1, y 2, z 4), else `lo`.
+/// [`BOX_QUADS`] are its faces. The test meshes' teeth and head boxes are built from it.
+pub fn box_corners(lo: [f32; 3], hi: [f32; 3]) -> [[f32; 3]; 8] {
+    core::array::from_fn(|k| core::array::from_fn(|a| if k >> a & 1 == 1 { hi[a] } else { lo[a] }))
+}
+
+/// The 6 faces of the box of [`box_corners`], quads of corner numbers wound counter-clockwise
+/// seen from outside (so their normals point out of the box).
+pub const BOX_QUADS: [[u32; 4]; 6] = [
+    [0, 2, 3, 1],
+    [4, 5, 7, 6],
+    [0, 1, 5, 4],
+    [2, 6, 7, 3],
+    [0, 4, 6, 2],
+    [1, 3, 7, 5],
+];
+
 /// Where `.ci/fetch-extra-meshes.sh` puts the real heads it fetches: `$VISEMA_EXTRA_MESHES`
 /// when set (the script honours it too), else `<root>/target/extra-meshes`, the script's default.
 pub fn fetched_dir() -> PathBuf {
@@ -541,5 +559,40 @@ fn report(line: &str) {
     {
         // One write per line, so lines of tests running in parallel do not interleave.
         let _ = f.write_all(format!("{line}\n").as_bytes());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every face of the box is a planar quad on one side of the box, wound so that its normal
+    /// points away from the centre.
+    #[test]
+    fn box_faces_cover_the_six_sides_wound_outward() {
+        let (lo, hi) = ([-1.0, 2.0, 0.5], [3.0, 2.5, 4.0]);
+        let v = box_corners(lo, hi);
+        let centre: [f32; 3] = core::array::from_fn(|a| 0.5 * (lo[a] + hi[a]));
+        let mut sides = Vec::new();
+        for q in BOX_QUADS {
+            let [a, b, c, d] = q.map(|i| v[i as usize]);
+            let e1: [f32; 3] = core::array::from_fn(|k| b[k] - a[k]);
+            let e2: [f32; 3] = core::array::from_fn(|k| c[k] - a[k]);
+            let n = [
+                e1[1] * e2[2] - e1[2] * e2[1],
+                e1[2] * e2[0] - e1[0] * e2[2],
+                e1[0] * e2[1] - e1[1] * e2[0],
+            ];
+            // The side's axis: the one all four corners share.
+            let axis = (0..3)
+                .find(|&k| [b, c, d].iter().all(|p| p[k] == a[k]))
+                .expect("a side of the box");
+            let out = a[axis] - centre[axis];
+            assert!(n[axis] * out > 0.0, "quad {q:?} faces inward");
+            sides.push((axis, out > 0.0));
+        }
+        sides.sort();
+        sides.dedup();
+        assert_eq!(sides.len(), 6, "each side once");
     }
 }

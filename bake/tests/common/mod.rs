@@ -210,20 +210,16 @@ pub fn scaled(v: &[[f32; 3]], k: f32) -> Vec<[f32; 3]> {
 
 /// A closed box (8 vertices, 12 triangles) centred at `c` with half sizes `h`.
 pub fn cuboid(c: [f32; 3], h: [f32; 3]) -> (Vec<[f32; 3]>, Vec<Vec<u32>>) {
-    let mut v = Vec::new();
-    for k in 0..8 {
-        let s = |b: usize| if k & b != 0 { 1.0 } else { -1.0 };
-        v.push([c[0] + s(1) * h[0], c[1] + s(2) * h[1], c[2] + s(4) * h[2]]);
-    }
-    let f = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    (v, f.iter().map(|q| q.to_vec()).collect())
+    let lo = [c[0] - h[0], c[1] - h[1], c[2] - h[2]];
+    let hi = [c[0] + h[0], c[1] + h[1], c[2] + h[2]];
+    let v = visema_testkit::box_corners(lo, hi).to_vec();
+    (
+        v,
+        visema_testkit::BOX_QUADS
+            .iter()
+            .map(|q| q.to_vec())
+            .collect(),
+    )
 }
 
 pub fn load(bytes: &[u8], format: MeshFormat, name: &str) -> SourceMesh {

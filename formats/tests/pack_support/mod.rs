@@ -59,23 +59,12 @@ pub fn sample_pack(cols: usize, rows: usize, uvs: bool, seed: u64) -> HeadPack {
     let skin_indices = indices.len() as u32;
     // Lower teeth: a small box behind the lips.
     let base = positions.len() as u32;
-    for k in 0..8u32 {
-        let x = if k & 1 == 0 { -0.02 } else { 0.02 };
-        let y = if k & 2 == 0 { 1.575 } else { 1.585 };
-        let z = if k & 4 == 0 { 0.07 } else { 0.085 };
+    for [x, y, z] in visema_testkit::box_corners([-0.02, 1.575, 0.07], [0.02, 1.585, 0.085]) {
         positions.push([x, y, z]);
         normals.push(normalize([x, y - 1.58, z - 0.0775]));
         tex.push([0.5, 0.5]);
     }
-    let faces = [
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-    ];
-    for f in faces {
+    for f in visema_testkit::BOX_QUADS {
         indices.extend_from_slice(&[base + f[0], base + f[1], base + f[2]]);
         indices.extend_from_slice(&[base + f[0], base + f[2], base + f[3]]);
     }
