@@ -97,19 +97,27 @@ pub fn from_csv(text: &str, fps: f64) -> Result<Curves, CurvesError> {
     })
 }
 
+/// The items of the JSON array `v`, each read by `item`; the error `missing` when `v` is not an
+/// array, `bad_item` when `item` gives `None` for one of them.
+fn array_of<T>(
+    v: &Value,
+    missing: &str,
+    bad_item: &str,
+    item: impl Fn(&Value) -> Option<T>,
+) -> Result<Vec<T>, CurvesError> {
+    v.as_array()
+        .ok_or_else(|| bad(missing))?
+        .iter()
+        .map(|x| item(x).ok_or_else(|| bad(bad_item)))
+        .collect()
+}
+
 /// Reads the JSON back.
 pub fn from_json(text: &str) -> Result<Curves, CurvesError> {
     let v: Value = serde_json::from_str(text).map_err(|e| bad(format!("not JSON: {e}")))?;
-    let names: Vec<String> = v["names"]
-        .as_array()
-        .ok_or_else(|| bad("no names"))?
-        .iter()
-        .map(|n| {
-            n.as_str()
-                .map(str::to_string)
-                .ok_or_else(|| bad("a name is not text"))
-        })
-        .collect::<Result<_, _>>()?;
+    let names = array_of(&v["names"], "no names", "a name is not text", |n| {
+        n.as_str().map(str::to_string)
+    })?;
     let fps = v["fps"].as_f64().ok_or_else(|| bad("no fps"))?;
     let mut times = Vec::new();
     let mut weights = Vec::new();
@@ -119,16 +127,12 @@ pub fn from_json(text: &str) -> Result<Curves, CurvesError> {
                 .as_f64()
                 .ok_or_else(|| bad("a frame has no time_s"))?,
         );
-        let w: Vec<f32> = f["weights"]
-            .as_array()
-            .ok_or_else(|| bad("a frame has no weights"))?
-            .iter()
-            .map(|x| {
-                x.as_f64()
-                    .map(|x| x as f32)
-                    .ok_or_else(|| bad("a weight is not a number"))
-            })
-            .collect::<Result<_, _>>()?;
+        let w = array_of(
+            &f["weights"],
+            "a frame has no weights",
+            "a weight is not a number",
+            |x| x.as_f64().map(|x| x as f32),
+        )?;
         if w.len() != names.len() {
             return Err(bad("a frame's weights do not match the names"));
         }
