@@ -379,3 +379,31 @@ fn binary_errors_name_the_offset() {
 fn crc32_is_the_zlib_crc() {
     assert_eq!(visema_formats::lang::crc32(b"123456789"), 0xCBF4_3926);
 }
+
+/// The context's pairs and its neutral class must name vowel classes (tables built in code
+/// reach this check, which the TOML reader's names cannot get wrong).
+#[test]
+fn context_classes_must_be_vowel_classes() {
+    let t = parse(&mini()).unwrap();
+    let (p, i) = (t.class_index("p").unwrap().0, t.class_index("i").unwrap().0);
+    let mut pair = t.clone();
+    pair.pairs = vec![(i, p)];
+    let mut neutral = t.clone();
+    neutral.neutral = Some(p);
+    let mut missing = t.clone();
+    missing.neutral = Some(999);
+    for (table, want) in [
+        (pair, format!("pair class index {p} is not a vowel class")),
+        (
+            neutral,
+            format!("neutral class index {p} is not a vowel class"),
+        ),
+        (
+            missing,
+            "neutral class index 999 is not a vowel class".into(),
+        ),
+    ] {
+        let e = table.validate().unwrap_err().to_string();
+        assert!(e.contains(&want), "{want}: {e}");
+    }
+}

@@ -351,18 +351,7 @@ impl LanguageTable {
 
         for &(s, r) in &self.pairs {
             for k in [s, r] {
-                match self.classes.get(k as usize) {
-                    Some(c) if c.kind == ClassKind::Vowel => {}
-                    _ => {
-                        return Err(invalid(
-                            Item::Header("context"),
-                            Message::new(
-                                "pair class index {} is not a vowel class",
-                                vec![Arg::from(k)],
-                            ),
-                        ));
-                    }
-                }
+                self.check_vowel_class(k, "pair class index {} is not a vowel class")?;
             }
             if s == r {
                 return Err(invalid(
@@ -383,18 +372,7 @@ impl LanguageTable {
             }
         }
         if let Some(n) = self.neutral {
-            match self.classes.get(n as usize) {
-                Some(c) if c.kind == ClassKind::Vowel => {}
-                _ => {
-                    return Err(invalid(
-                        Item::Header("context"),
-                        Message::new(
-                            "neutral class index {} is not a vowel class",
-                            vec![Arg::from(n)],
-                        ),
-                    ));
-                }
-            }
+            self.check_vowel_class(n, "neutral class index {} is not a vowel class")?;
         }
         // Coverage: every phone of the canonical inventory is in a class, and both halves of
         // every diphthong are in vowel classes (the player splits diphthongs into two vowels).
@@ -437,5 +415,17 @@ impl LanguageTable {
             }
         }
         Ok(())
+    }
+
+    /// `Ok` when `k` is the index of a vowel class; else the `context` error `template`, which
+    /// names the index.
+    fn check_vowel_class(&self, k: u16, template: &'static str) -> Result<(), LangError> {
+        match self.classes.get(k as usize) {
+            Some(c) if c.kind == ClassKind::Vowel => Ok(()),
+            _ => Err(invalid(
+                Item::Header("context"),
+                Message::new(template, vec![Arg::from(k)]),
+            )),
+        }
     }
 }
