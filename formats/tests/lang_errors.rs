@@ -407,3 +407,19 @@ fn context_classes_must_be_vowel_classes() {
         assert!(e.contains(&want), "{want}: {e}");
     }
 }
+
+#[test]
+fn a_table_needs_classes_and_visemes() {
+    let t = parse(&mini()).unwrap();
+    let mut no_classes = t.clone();
+    no_classes.classes.clear();
+    let mut no_visemes = t.clone();
+    no_visemes.visemes.clear();
+    for (table, want) in [
+        (no_classes, "0 classes (1..=1024 allowed)"),
+        (no_visemes, "0 visemes (1..=1024 allowed)"),
+    ] {
+        let e = table.validate().unwrap_err().to_string();
+        assert!(e.contains(want), "{want}: {e}");
+    }
+}

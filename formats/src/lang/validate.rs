@@ -142,23 +142,16 @@ impl LanguageTable {
         }
         let nc = self.classes.len();
         let nv = self.visemes.len();
-        if nc == 0 || nc > MAX_ITEMS {
-            return Err(invalid(
-                Item::Header("class"),
-                Message::new(
-                    "{} classes (1..={} allowed)",
-                    vec![Arg::from(nc), Arg::from(MAX_ITEMS)],
-                ),
-            ));
-        }
-        if nv == 0 || nv > MAX_ITEMS {
-            return Err(invalid(
-                Item::Header("viseme"),
-                Message::new(
-                    "{} visemes (1..={} allowed)",
-                    vec![Arg::from(nv), Arg::from(MAX_ITEMS)],
-                ),
-            ));
+        for (header, n, template) in [
+            ("class", nc, "{} classes (1..={} allowed)"),
+            ("viseme", nv, "{} visemes (1..={} allowed)"),
+        ] {
+            if n == 0 || n > MAX_ITEMS {
+                return Err(invalid(
+                    Item::Header(header),
+                    Message::new(template, vec![Arg::from(n), Arg::from(MAX_ITEMS)]),
+                ));
+            }
         }
 
         for (i, v) in self.visemes.iter().enumerate() {
