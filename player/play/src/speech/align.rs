@@ -850,25 +850,22 @@ mod tests {
         let (rec, truth) = other_speaker(&s, 1.12, at, 0.35);
         let a = align(&rec, &s, &AlignOptions::default()).unwrap();
         assert!(a.confidence > 0.6, "confidence {}", a.confidence);
+        // The phonemes in words (not pauses) of the alignment or of the synthesis (two types
+        // with the same fields, hence a macro rather than a function).
+        macro_rules! in_words {
+            ($phonemes:expr) => {
+                $phonemes.iter().filter(|p| p.word.is_some())
+            };
+        }
         // Every reference phoneme is there, in order, covering the recording.
-        let names: Vec<&str> = a
-            .phonemes
-            .iter()
-            .filter(|p| p.word.is_some())
-            .map(|p| p.mnemonic.as_str())
-            .collect();
-        let want: Vec<&str> = s
-            .phonemes
-            .iter()
-            .filter(|p| p.word.is_some())
-            .map(|p| p.mnemonic.as_str())
-            .collect();
+        let names: Vec<&str> = in_words!(a.phonemes).map(|p| p.mnemonic.as_str()).collect();
+        let want: Vec<&str> = in_words!(s.phonemes).map(|p| p.mnemonic.as_str()).collect();
         assert_eq!(names, want);
         assert_eq!(a.phonemes[0].start_s, 0.0);
         assert!((a.phonemes.last().unwrap().end_s - rec.duration_s()).abs() < 1e-9);
         let mut err: Vec<f64> = Vec::new();
-        let mut got = a.phonemes.iter().filter(|p| p.word.is_some());
-        for p in s.phonemes.iter().filter(|p| p.word.is_some()) {
+        let mut got = in_words!(a.phonemes);
+        for p in in_words!(s.phonemes) {
             let g = got.next().unwrap();
             err.push((g.start_s - truth(p.start_s)).abs() * 1000.0);
         }
