@@ -79,6 +79,10 @@ fn rhubarb_formats_round_trip_their_documented_examples() {
     assert_eq!(xml, json);
     assert_eq!(json.duration_cs, 77);
     assert_eq!(json.sound_file, "C:\\Documents\\hello-there.wav");
+    // Any file name survives the JSON: quotes, line breaks, control and non-ASCII characters.
+    let mut odd = json.clone();
+    odd.sound_file = "fala \"um\"\n\t\u{1}\u{8}ção.wav".into();
+    assert_eq!(rhubarb::from_json(&rhubarb::to_json(&odd)).unwrap(), odd);
     // Cues that are not contiguous are not Rhubarb's.
     assert!(
         rhubarb::from_json(&RHUBARB_JSON_DOC.replace("\"start\": 0.14", "\"start\": 0.15"))

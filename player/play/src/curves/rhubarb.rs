@@ -221,22 +221,6 @@ fn time(cs: u32) -> String {
     format!("{}.{:02}", cs / 100, cs % 100)
 }
 
-fn json_escape(s: &str) -> String {
-    let mut o = String::new();
-    for c in s.chars() {
-        match c {
-            '"' => o.push_str("\\\""),
-            '\\' => o.push_str("\\\\"),
-            '\n' => o.push_str("\\n"),
-            '\r' => o.push_str("\\r"),
-            '\t' => o.push_str("\\t"),
-            c if (c as u32) < 0x20 => o.push_str(&format!("\\u{:04x}", c as u32)),
-            c => o.push(c),
-        }
-    }
-    o
-}
-
 fn xml_escape(s: &str, attribute: bool) -> String {
     let mut o = String::new();
     for c in s.chars() {
@@ -271,8 +255,9 @@ pub fn to_tsv(a: &Animation, extended: Extended) -> String {
 pub fn to_json(a: &Animation) -> String {
     let mut s = String::from("{\n  \"metadata\": {\n");
     s.push_str(&format!(
-        "    \"soundFile\": \"{}\",\n    \"duration\": {}\n  }},\n  \"mouthCues\": [\n",
-        json_escape(&a.sound_file),
+        "    \"soundFile\": {},\n    \"duration\": {}\n  }},\n  \"mouthCues\": [\n",
+        // serde_json writes the string literal, quotes and escapes included.
+        serde_json::Value::from(a.sound_file.as_str()),
         time(a.duration_cs)
     ));
     let cues: Vec<String> = a
