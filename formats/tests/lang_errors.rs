@@ -423,3 +423,25 @@ fn a_table_needs_classes_and_visemes() {
         assert!(e.contains(want), "{want}: {e}");
     }
 }
+
+/// Every class and viseme index a class holds must point into the table (tables built in code
+/// reach these checks; the TOML reader resolves names).
+#[test]
+fn class_indices_must_be_in_range() {
+    let t = parse(&mini()).unwrap();
+    let p = t.class_index("p").unwrap().0 as usize;
+    let mut default = t.clone();
+    default.classes[p].default = 999;
+    let mut rule = t.clone();
+    rule.classes[p].rules[0].viseme = 999;
+    let mut pattern = t.clone();
+    pattern.classes[p].rules[0].when[0].next = Slot::Classes(vec![0, 999]);
+    for (table, want) in [
+        (default, "class \"p\": default viseme index 999 out of range"),
+        (rule, "class \"p\": rule viseme index 999 out of range"),
+        (pattern, "class \"p\": pattern class index 999 out of range"),
+    ] {
+        let e = table.validate().unwrap_err().to_string();
+        assert!(e.contains(want), "{want}: {e}");
+    }
+}

@@ -39,6 +39,21 @@ fn count_within(
     Ok(())
 }
 
+/// `Ok` when `index` is below `len` (the number of classes or visemes it points into); else the
+/// error `template`, which names the thing `name` and then the index.
+fn index_within(
+    item: Item,
+    name: &str,
+    index: u16,
+    len: usize,
+    template: &'static str,
+) -> Result<(), LangError> {
+    if index as usize >= len {
+        return Err(named(item, name, template, vec![Arg::from(index)]));
+    }
+    Ok(())
+}
+
 fn invalid(item: Item, message: Message) -> LangError {
     LangError::Invalid {
         item,
@@ -276,26 +291,24 @@ impl LanguageTable {
                 }
                 phones.push((p.as_str(), i));
             }
-            if c.default as usize >= nv {
-                return Err(named(
-                    item,
-                    &c.name,
-                    "class {}: default viseme index {} out of range",
-                    vec![Arg::from(c.default)],
-                ));
-            }
+            index_within(
+                item,
+                &c.name,
+                c.default,
+                nv,
+                "class {}: default viseme index {} out of range",
+            )?;
             if c.rules.len() > MAX_ITEMS {
                 return Err(named(item, &c.name, "class {}: too many rules", vec![]));
             }
             for r in &c.rules {
-                if r.viseme as usize >= nv {
-                    return Err(named(
-                        item,
-                        &c.name,
-                        "class {}: rule viseme index {} out of range",
-                        vec![Arg::from(r.viseme)],
-                    ));
-                }
+                index_within(
+                    item,
+                    &c.name,
+                    r.viseme,
+                    nv,
+                    "class {}: rule viseme index {} out of range",
+                )?;
                 count_within(
                     item,
                     &c.name,
@@ -313,13 +326,14 @@ impl LanguageTable {
                                     vec![],
                                 ));
                             }
-                            if let Some(bad) = set.iter().find(|&&s| s as usize >= nc) {
-                                return Err(named(
+                            for &k in set {
+                                index_within(
                                     item,
                                     &c.name,
+                                    k,
+                                    nc,
                                     "class {}: pattern class index {} out of range",
-                                    vec![Arg::from(bad)],
-                                ));
+                                )?;
                             }
                         }
                     }
