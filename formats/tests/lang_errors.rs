@@ -437,7 +437,10 @@ fn class_indices_must_be_in_range() {
     let mut pattern = t.clone();
     pattern.classes[p].rules[0].when[0].next = Slot::Classes(vec![0, 999]);
     for (table, want) in [
-        (default, "class \"p\": default viseme index 999 out of range"),
+        (
+            default,
+            "class \"p\": default viseme index 999 out of range",
+        ),
         (rule, "class \"p\": rule viseme index 999 out of range"),
         (pattern, "class \"p\": pattern class index 999 out of range"),
     ] {
