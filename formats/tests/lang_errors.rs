@@ -379,3 +379,72 @@ fn binary_errors_name_the_offset() {
 fn crc32_is_the_zlib_crc() {
     assert_eq!(visema_formats::lang::crc32(b"123456789"), 0xCBF4_3926);
 }
+
+/// The context's pairs and its neutral class must name vowel classes (tables built in code
+/// reach this check, which the TOML reader's names cannot get wrong).
+#[test]
+fn context_classes_must_be_vowel_classes() {
+    let t = parse(&mini()).unwrap();
+    let (p, i) = (t.class_index("p").unwrap().0, t.class_index("i").unwrap().0);
+    let mut pair = t.clone();
+    pair.pairs = vec![(i, p)];
+    let mut neutral = t.clone();
+    neutral.neutral = Some(p);
+    let mut missing = t.clone();
+    missing.neutral = Some(999);
+    for (table, want) in [
+        (pair, format!("pair class index {p} is not a vowel class")),
+        (
+            neutral,
+            format!("neutral class index {p} is not a vowel class"),
+        ),
+        (
+            missing,
+            "neutral class index 999 is not a vowel class".into(),
+        ),
+    ] {
+        let e = table.validate().unwrap_err().to_string();
+        assert!(e.contains(&want), "{want}: {e}");
+    }
+}
+
+#[test]
+fn a_table_needs_classes_and_visemes() {
+    let t = parse(&mini()).unwrap();
+    let mut no_classes = t.clone();
+    no_classes.classes.clear();
+    let mut no_visemes = t.clone();
+    no_visemes.visemes.clear();
+    for (table, want) in [
+        (no_classes, "0 classes (1..=1024 allowed)"),
+        (no_visemes, "0 visemes (1..=1024 allowed)"),
+    ] {
+        let e = table.validate().unwrap_err().to_string();
+        assert!(e.contains(want), "{want}: {e}");
+    }
+}
+
+/// Every class and viseme index a class holds must point into the table (tables built in code
+/// reach these checks; the TOML reader resolves names).
+#[test]
+fn class_indices_must_be_in_range() {
+    let t = parse(&mini()).unwrap();
+    let p = t.class_index("p").unwrap().0 as usize;
+    let mut default = t.clone();
+    default.classes[p].default = 999;
+    let mut rule = t.clone();
+    rule.classes[p].rules[0].viseme = 999;
+    let mut pattern = t.clone();
+    pattern.classes[p].rules[0].when[0].next = Slot::Classes(vec![0, 999]);
+    for (table, want) in [
+        (
+            default,
+            "class \"p\": default viseme index 999 out of range",
+        ),
+        (rule, "class \"p\": rule viseme index 999 out of range"),
+        (pattern, "class \"p\": pattern class index 999 out of range"),
+    ] {
+        let e = table.validate().unwrap_err().to_string();
+        assert!(e.contains(want), "{want}: {e}");
+    }
+}

@@ -25,6 +25,35 @@ fn named(item: Item, name: &str, template: &'static str, more: Vec<Arg>) -> Lang
     invalid(item, Message::new(template, args))
 }
 
+/// `Ok` when a list of `len` items of the thing `name` is not empty and at most [`MAX_ITEMS`]
+/// long; else the error `template`, which names the thing and then the limit.
+fn count_within(
+    item: Item,
+    name: &str,
+    len: usize,
+    template: &'static str,
+) -> Result<(), LangError> {
+    if len == 0 || len > MAX_ITEMS {
+        return Err(named(item, name, template, vec![Arg::from(MAX_ITEMS)]));
+    }
+    Ok(())
+}
+
+/// `Ok` when `index` is below `len` (the number of classes or visemes it points into); else the
+/// error `template`, which names the thing `name` and then the index.
+fn index_within(
+    item: Item,
+    name: &str,
+    index: u16,
+    len: usize,
+    template: &'static str,
+) -> Result<(), LangError> {
+    if index as usize >= len {
+        return Err(named(item, name, template, vec![Arg::from(index)]));
+    }
+    Ok(())
+}
+
 fn invalid(item: Item, message: Message) -> LangError {
     LangError::Invalid {
         item,
@@ -128,23 +157,16 @@ impl LanguageTable {
         }
         let nc = self.classes.len();
         let nv = self.visemes.len();
-        if nc == 0 || nc > MAX_ITEMS {
-            return Err(invalid(
-                Item::Header("class"),
-                Message::new(
-                    "{} classes (1..={} allowed)",
-                    vec![Arg::from(nc), Arg::from(MAX_ITEMS)],
-                ),
-            ));
-        }
-        if nv == 0 || nv > MAX_ITEMS {
-            return Err(invalid(
-                Item::Header("viseme"),
-                Message::new(
-                    "{} visemes (1..={} allowed)",
-                    vec![Arg::from(nv), Arg::from(MAX_ITEMS)],
-                ),
-            ));
+        for (header, n, template) in [
+            ("class", nc, "{} classes (1..={} allowed)"),
+            ("viseme", nv, "{} visemes (1..={} allowed)"),
+        ] {
+            if n == 0 || n > MAX_ITEMS {
+                return Err(invalid(
+                    Item::Header(header),
+                    Message::new(template, vec![Arg::from(n), Arg::from(MAX_ITEMS)]),
+                ));
+            }
         }
 
         for (i, v) in self.visemes.iter().enumerate() {
@@ -251,14 +273,12 @@ impl LanguageTable {
                     vec![Arg::quoted(&acts.name)],
                 ));
             }
-            if c.phones.is_empty() || c.phones.len() > MAX_ITEMS {
-                return Err(named(
-                    item,
-                    &c.name,
-                    "class {} needs 1..={} phones",
-                    vec![Arg::from(MAX_ITEMS)],
-                ));
-            }
+            count_within(
+                item,
+                &c.name,
+                c.phones.len(),
+                "class {} needs 1..={} phones",
+            )?;
             for p in &c.phones {
                 check_name(item, "phone", p)?;
                 if p == PAUSE {
@@ -271,34 +291,30 @@ impl LanguageTable {
                 }
                 phones.push((p.as_str(), i));
             }
-            if c.default as usize >= nv {
-                return Err(named(
-                    item,
-                    &c.name,
-                    "class {}: default viseme index {} out of range",
-                    vec![Arg::from(c.default)],
-                ));
-            }
+            index_within(
+                item,
+                &c.name,
+                c.default,
+                nv,
+                "class {}: default viseme index {} out of range",
+            )?;
             if c.rules.len() > MAX_ITEMS {
                 return Err(named(item, &c.name, "class {}: too many rules", vec![]));
             }
             for r in &c.rules {
-                if r.viseme as usize >= nv {
-                    return Err(named(
-                        item,
-                        &c.name,
-                        "class {}: rule viseme index {} out of range",
-                        vec![Arg::from(r.viseme)],
-                    ));
-                }
-                if r.when.is_empty() || r.when.len() > MAX_ITEMS {
-                    return Err(named(
-                        item,
-                        &c.name,
-                        "class {}: a rule needs 1..={} contexts",
-                        vec![Arg::from(MAX_ITEMS)],
-                    ));
-                }
+                index_within(
+                    item,
+                    &c.name,
+                    r.viseme,
+                    nv,
+                    "class {}: rule viseme index {} out of range",
+                )?;
+                count_within(
+                    item,
+                    &c.name,
+                    r.when.len(),
+                    "class {}: a rule needs 1..={} contexts",
+                )?;
                 for ctx in &r.when {
                     for slot in [&ctx.prev, &ctx.next] {
                         if let Slot::Classes(set) = slot {
@@ -310,13 +326,14 @@ impl LanguageTable {
                                     vec![],
                                 ));
                             }
-                            if let Some(bad) = set.iter().find(|&&s| s as usize >= nc) {
-                                return Err(named(
+                            for &k in set {
+                                index_within(
                                     item,
                                     &c.name,
+                                    k,
+                                    nc,
                                     "class {}: pattern class index {} out of range",
-                                    vec![Arg::from(bad)],
-                                ));
+                                )?;
                             }
                         }
                     }
@@ -341,18 +358,7 @@ impl LanguageTable {
 
         for &(s, r) in &self.pairs {
             for k in [s, r] {
-                match self.classes.get(k as usize) {
-                    Some(c) if c.kind == ClassKind::Vowel => {}
-                    _ => {
-                        return Err(invalid(
-                            Item::Header("context"),
-                            Message::new(
-                                "pair class index {} is not a vowel class",
-                                vec![Arg::from(k)],
-                            ),
-                        ));
-                    }
-                }
+                self.check_vowel_class(k, "pair class index {} is not a vowel class")?;
             }
             if s == r {
                 return Err(invalid(
@@ -373,18 +379,7 @@ impl LanguageTable {
             }
         }
         if let Some(n) = self.neutral {
-            match self.classes.get(n as usize) {
-                Some(c) if c.kind == ClassKind::Vowel => {}
-                _ => {
-                    return Err(invalid(
-                        Item::Header("context"),
-                        Message::new(
-                            "neutral class index {} is not a vowel class",
-                            vec![Arg::from(n)],
-                        ),
-                    ));
-                }
-            }
+            self.check_vowel_class(n, "neutral class index {} is not a vowel class")?;
         }
         // Coverage: every phone of the canonical inventory is in a class, and both halves of
         // every diphthong are in vowel classes (the player splits diphthongs into two vowels).
@@ -427,5 +422,17 @@ impl LanguageTable {
             }
         }
         Ok(())
+    }
+
+    /// `Ok` when `k` is the index of a vowel class; else the `context` error `template`, which
+    /// names the index.
+    fn check_vowel_class(&self, k: u16, template: &'static str) -> Result<(), LangError> {
+        match self.classes.get(k as usize) {
+            Some(c) if c.kind == ClassKind::Vowel => Ok(()),
+            _ => Err(invalid(
+                Item::Header("context"),
+                Message::new(template, vec![Arg::from(k)]),
+            )),
+        }
     }
 }
