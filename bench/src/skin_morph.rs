@@ -19,7 +19,7 @@
 
 use glam::Mat3;
 use visema_formats::pack::HeadPack;
-use visema_play::export::rig::{JawMotion, PoseParams, target_offsets};
+use visema_play::export::rig::{JawMotion, target_offsets, weights};
 use visema_player::Pose;
 use visema_player::layout::{self, Layout, PAD, VECTORS, Vector};
 
@@ -128,20 +128,12 @@ impl SkinMorph {
     /// The frame's weights and joint matrix for `pose`, as the file's animation has them at a
     /// keyframe of that pose.
     pub fn frame_of(&self, pose: &Pose) -> SkinFrame {
-        let p = PoseParams {
-            jaw_deg: pose.jaw_deg,
-            jaw_ty_mm: pose.jaw_ty_mm,
-            jaw_tz_mm: pose.jaw_tz_mm,
-            upper: pose.upper,
-            lower: pose.lower,
-            corner: pose.corner,
-        };
-        let w = p.weights();
+        let w = weights(pose);
         let weights = core::array::from_fn(|j| {
             let s = if j % 2 == 0 { 1.0 } else { -1.0 };
             (s * w[j / 2]).max(0.0)
         });
-        let jaw = JawMotion::new(&self.frame, self.tmj_mm, &p);
+        let jaw = JawMotion::new(&self.frame, self.tmj_mm, pose);
         let r = Mat3::from_quat(jaw.rotation);
         let t = jaw.centre + jaw.translation - r * jaw.centre;
         let rm = r - Mat3::IDENTITY;

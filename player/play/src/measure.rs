@@ -92,8 +92,9 @@ impl Gauges {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::export::rig::{PoseParams, reference_deform};
+    use crate::export::rig::reference_deform;
     use crate::testmesh;
+    use visema_player::Pose;
 
     #[test]
     fn opening_and_protruding_show_in_the_measures() {
@@ -104,19 +105,19 @@ mod tests {
         assert!((rest.width_mm - 48.0).abs() < 6.0, "{rest:?}");
         let open = reference_deform(
             &pack,
-            &PoseParams {
+            &Pose {
                 jaw_deg: 10.0,
-                ..Default::default()
+                ..Pose::REST
             },
         );
         let m = g.measure(&pack, &open);
         assert!(m.aperture_mm > rest.aperture_mm + 1.0, "{rest:?} {m:?}");
         let pout = reference_deform(
             &pack,
-            &PoseParams {
+            &Pose {
                 upper: [0.0, 3.0, 0.0],
                 lower: [0.0, 3.0, 0.0],
-                ..Default::default()
+                ..Pose::REST
             },
         );
         let m = g.measure(&pack, &pout);

@@ -35,18 +35,6 @@ pub fn pose_at(stream: &Stream, t_s: f64) -> Pose {
     stream.pose_at(t_s).unwrap_or(Pose::REST)
 }
 
-/// The pose's fields as the export's parameters.
-pub fn params(p: &Pose) -> crate::export::rig::PoseParams {
-    crate::export::rig::PoseParams {
-        jaw_deg: p.jaw_deg,
-        jaw_ty_mm: p.jaw_ty_mm,
-        jaw_tz_mm: p.jaw_tz_mm,
-        upper: p.upper,
-        lower: p.lower,
-        corner: p.corner,
-    }
-}
-
 /// The most frames one command makes (about 1.9 hours at 25 fps).
 pub const MAX_FRAMES: usize = 200_000;
 

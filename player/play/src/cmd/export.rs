@@ -6,15 +6,14 @@ use std::path::Path;
 use super::{Loaded, emit};
 use crate::error::{Error, Result};
 use crate::export::gltf::animated_glb;
-use crate::export::rig::PoseParams;
 use crate::timeline::{self, Clock};
 
 /// The keyframes `(time s, pose)` of a finished stream on `clock`.
-pub fn keys(stream: &visema_player::Stream, clock: Clock) -> Vec<(f32, PoseParams)> {
+pub fn keys(stream: &visema_player::Stream, clock: Clock) -> Vec<(f32, visema_player::Pose)> {
     (0..clock.count)
         .map(|k| {
             let t = clock.time(k);
-            (t as f32, timeline::params(&timeline::pose_at(stream, t)))
+            (t as f32, timeline::pose_at(stream, t))
         })
         .collect()
 }

@@ -7,24 +7,26 @@ mod gltf_eval;
 use gltf_eval::{evaluate, max_distance};
 
 use super::gltf::animated_glb;
-use super::rig::{PoseParams, reference_deform};
+use super::rig::reference_deform;
 use crate::testmesh;
+use visema_player::Pose;
 
 #[test]
 fn exported_file_reproduces_the_deformation_at_every_keyframe() {
     let pack = testmesh::sphere_head(20);
-    let keys: Vec<(f32, PoseParams)> = (0..6)
+    let keys: Vec<(f32, Pose)> = (0..6)
         .map(|k| {
             let s = k as f32;
             (
                 k as f32 / 25.0,
-                PoseParams {
+                Pose {
                     jaw_deg: 3.0 * s,
                     jaw_ty_mm: 0.2 * s,
                     jaw_tz_mm: -0.3 * s,
                     upper: [0.1 * s, 0.5 * s, -0.2 * s],
                     lower: [0.0, -0.4 * s, 0.6 * s],
                     corner: [-0.8 * s, 0.3, 0.1 * s],
+                    ..Pose::REST
                 },
             )
         })

@@ -14,8 +14,9 @@ use visema_io::glb::gltf_json::animation::{Interpolation, Property};
 use visema_io::glb::gltf_json::mesh::Semantic;
 use visema_io::glb::gltf_json::{Index, Material};
 use visema_io::glb::{self, AccessorOptions, AnimationBuilder, GlbBuilder, GlbError, ViewKind};
+use visema_player::Pose;
 
-use super::rig::{JawMotion, PoseParams, TARGET_NAMES, target_offsets};
+use super::rig::{self, JawMotion, TARGET_NAMES, target_offsets};
 
 /// Why a glTF could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -95,7 +96,7 @@ pub fn file_target_names() -> Vec<String> {
 /// Options of the animated export.
 #[derive(Clone, Copy, Debug)]
 struct Anim<'a> {
-    keys: &'a [(f32, PoseParams)],
+    keys: &'a [(f32, Pose)],
 }
 
 /// The head at rest with the given vertex positions and normals (mesh frame, mesh units), as a
@@ -110,12 +111,12 @@ pub fn static_glb(
 
 /// The animated head as a .glb: `keys` are `(time s, pose)` keyframes, strictly increasing in
 /// time. Cost: O(vertices + rig vertices × 9 + keyframes).
-pub fn animated_glb(pack: &HeadPack, keys: &[(f32, PoseParams)]) -> Result<Vec<u8>, ExportError> {
+pub fn animated_glb(pack: &HeadPack, keys: &[(f32, Pose)]) -> Result<Vec<u8>, ExportError> {
     for (i, (t, p)) in keys.iter().enumerate() {
         if !t.is_finite() || (i > 0 && *t <= keys[i - 1].0) {
             return Err(ExportError::Times(i));
         }
-        let w = p.weights();
+        let w = rig::weights(p);
         if !(w.iter().all(|v| v.is_finite())
             && p.jaw_deg.is_finite()
             && p.jaw_ty_mm.is_finite()
@@ -203,7 +204,7 @@ fn build(
             let m = a
                 .keys
                 .iter()
-                .map(|(_, p)| (sign * p.weights()[j / 2]).max(0.0))
+                .map(|(_, p)| (sign * rig::weights(p)[j / 2]).max(0.0))
                 .fold(0.0f32, f32::max);
             *scale = sign * if m > 1e-6 { m } else { 1.0 };
         }
@@ -329,7 +330,7 @@ fn build(
         Some(a) => {
             mesh.weights = Some(vec![0.0; 18]);
             mesh.extras = glb::target_names(&file_target_names())?;
-            let rest = JawMotion::new(&pack.frame, pack.rig.tmj, &PoseParams::default());
+            let rest = JawMotion::new(&pack.frame, pack.rig.tmj, &Pose::REST);
             let c = rest.centre;
             if !c.is_finite() {
                 return Err(ExportError::NotFinite("the TMJ centre"));
@@ -365,7 +366,7 @@ fn build(
                 }
                 prev = q;
                 rots.push(q.to_array());
-                let w = p.weights();
+                let w = rig::weights(p);
                 for (j, s) in target_scale.iter().enumerate() {
                     // Only the half whose sign matches the value carries it.
                     weights.push((w[j / 2] / s).max(0.0));

@@ -28,29 +28,11 @@ pub const TARGET_NAMES: [&str; 9] = [
     "corner_z",
 ];
 
-/// The pose parameters the deformation uses (head frame, mm and degrees; displacements from rest).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct PoseParams {
-    /// Jaw opening angle, degrees (positive opens).
-    pub jaw_deg: f32,
-    /// Jaw translation along head y (forward), mm.
-    pub jaw_ty_mm: f32,
-    /// Jaw translation along head z (up), mm.
-    pub jaw_tz_mm: f32,
-    /// Upper-lip offset, head frame mm.
-    pub upper: [f32; 3],
-    /// Lower-lip offset (in the jaw's rest frame), head frame mm.
-    pub lower: [f32; 3],
-    /// Right-corner offset, head frame mm (mirrored for the left side).
-    pub corner: [f32; 3],
-}
-
-impl PoseParams {
-    /// The nine morph weights (mm): `upper`, `lower`, `corner` in order.
-    pub fn weights(&self) -> [f32; 9] {
-        let (u, l, c) = (self.upper, self.lower, self.corner);
-        [u[0], u[1], u[2], l[0], l[1], l[2], c[0], c[1], c[2]]
-    }
+/// The nine morph weights of `pose` (mm): its `upper`, `lower` and `corner` in order (see
+/// [`TARGET_NAMES`]).
+pub fn weights(pose: &Pose) -> [f32; 9] {
+    let (u, l, c) = (pose.upper, pose.lower, pose.corner);
+    [u[0], u[1], u[2], l[0], l[1], l[2], c[0], c[1], c[2]]
 }
 
 /// The nine per-target head frame offsets (mm per mm of weight) of a vertex with the given
@@ -85,7 +67,7 @@ pub struct JawMotion {
 
 impl JawMotion {
     /// The jaw motion of `pose` for a head with `frame` and TMJ `tmj_mm` (head frame).
-    pub fn new(frame: &HeadFrame, tmj_mm: [f32; 3], pose: &PoseParams) -> JawMotion {
+    pub fn new(frame: &HeadFrame, tmj_mm: [f32; 3], pose: &Pose) -> JawMotion {
         let axis = Vec3::from_array(frame.rotation[0]).normalize_or(Vec3::X);
         JawMotion {
             centre: Vec3::from_array(frame.to_mesh(tmj_mm)),
@@ -104,29 +86,14 @@ impl JawMotion {
     }
 }
 
-impl PoseParams {
-    /// The player's pose with these parameters (no fiducial trajectories).
-    pub fn pose(&self) -> Pose {
-        Pose {
-            jaw_deg: self.jaw_deg,
-            jaw_ty_mm: self.jaw_ty_mm,
-            jaw_tz_mm: self.jaw_tz_mm,
-            upper: self.upper,
-            lower: self.lower,
-            corner: self.corner,
-            ..Pose::REST
-        }
-    }
-}
-
 /// The rest positions with every rig vertex deformed for `pose` by the player's reference
 /// deformer ([`visema_player::reference`], the formula evaluated one vertex at a time); the
 /// export is checked against it where the player's own loop is not used. Cost O(vertices),
 /// allocates the output.
-pub fn reference_deform(pack: &HeadPack, pose: &PoseParams) -> Vec<[f32; 3]> {
+pub fn reference_deform(pack: &HeadPack, pose: &Pose) -> Vec<[f32; 3]> {
     let mut out = pack.mesh.positions.clone();
     let mut normals = pack.mesh.normals.clone();
-    reference::deform(pack, &pose.pose(), &mut out, &mut normals);
+    reference::deform(pack, pose, &mut out, &mut normals);
     out
 }
 
@@ -138,17 +105,18 @@ mod tests {
     #[test]
     fn linear_targets_and_jaw_reproduce_the_formula() {
         let pack = testmesh::sphere_head(24);
-        let pose = PoseParams {
+        let pose = Pose {
             jaw_deg: 12.0,
             jaw_ty_mm: 1.5,
             jaw_tz_mm: -0.7,
             upper: [0.3, 2.0, 1.0],
             lower: [-0.2, 3.0, -1.5],
             corner: [-2.5, 1.0, 0.5],
+            ..Pose::REST
         };
         let want = reference_deform(&pack, &pose);
         let jaw = JawMotion::new(&pack.frame, pack.rig.tmj, &pose);
-        let w = pose.weights();
+        let w = weights(&pose);
         let mut worst = 0.0f32;
         for rv in &pack.rig.vertices {
             let i = rv.index as usize;
