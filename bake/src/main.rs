@@ -42,7 +42,8 @@ struct Cli {
     #[arg(long, value_name = "AXIS", allow_hyphen_values = true)]
     forward: Option<String>,
     /// Override a part's role: NAME=ROLE with ROLE one of skin, upper-teeth, lower-teeth,
-    /// tongue, eyes, other (repeatable).
+    /// tongue, eyes, other, mouth-cavity, upper-gums, lower-gums (repeatable; the lower
+    /// teeth, lower gums and tongue ride the jaw).
     #[arg(long = "role", value_name = "NAME=ROLE")]
     roles: Vec<String>,
     /// Drop the triangles that fill a gap between the lips (they stretch across the opening
@@ -101,7 +102,8 @@ fn options(cli: &Cli) -> Result<BakeOptions, BakeError> {
             option_err(
                 &cli.mesh,
                 format!(
-                    "--role {r:?}: unknown role {role:?} (skin, upper-teeth, lower-teeth, tongue, eyes, other)"
+                    "--role {r:?}: unknown role {role:?} ({})",
+                    Role::ALL.map(Role::name).join(", ")
                 ),
             )
         })?;
