@@ -1120,10 +1120,10 @@ fn the_aperture_follows_the_speech_envelope() {
 /// mm or more), on every head, and the mouth line's smallest opening is never more than the
 /// lip pair's (the lip pair is on the line). At a closure, where the lip pair meets, the
 /// reference head and the MediaPipe face stay within 0.05 mm of contact everywhere. MakeHuman's
-/// lips rest 3.2 mm apart at the midline but 0.9 mm apart towards the corners: when the model
-/// (the whole lip follows P1 and P3) brings the midline to contact, the sides press about 0.5
-/// mm past it, as pressed lips do (the render of [m] shows closed lips); the bound there is 1
-/// mm.
+/// lips rest 0.9 mm apart at the midline (the lip pair) but 0.35 mm apart 2 mm to either side
+/// of it (the upper lip's tubercle): when the model (the lip around the midline follows P1 and
+/// P3 alike) brings the lip pair to contact, those neighbours press about 0.5 mm past it, as
+/// pressed lips do (the render of [m] shows closed lips); the bound there is 1 mm.
 #[test]
 fn the_lips_never_interpenetrate_along_the_mouth_line() {
     for p in played() {
