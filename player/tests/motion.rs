@@ -779,6 +779,9 @@ struct Played {
     units: Vec<Unit>,
     /// The aperture of the static [a], mm.
     static_a: f32,
+    /// How far the lips press past contact along the mouth line in the static bilabial pose
+    /// (`p1`, its lip pair exactly closed), mm (0 when nowhere).
+    closure_press: f32,
 }
 
 /// Every utterance on every head with both models, played once per test binary.
@@ -819,6 +822,15 @@ fn played() -> &'static [Played] {
             let r = &pack.rig;
             let gauges = [nearest(r.p1), nearest(r.p2), nearest(r.p3), nearest(r.p4)];
             let static_a = player.aperture_mm(&player.pose_for_viseme("a").unwrap());
+            let closure_press = {
+                let (mut pos, mut nrm) = (
+                    player.rest_positions().to_vec(),
+                    player.rest_normals().to_vec(),
+                );
+                let p1 = player.pose_for_viseme("p1").unwrap();
+                player.deform(&p1, &mut pos, &mut nrm).unwrap();
+                (-line.min_opening_mm(&pack.frame, &pos)).max(0.0)
+            };
             for (ui, u) in utterances().iter().enumerate() {
                 let n = (u.samples.len() as f64 / u.rate as f64 * FPS) as usize + 1;
                 for interp in Interp::ALL {
@@ -866,6 +878,7 @@ fn played() -> &'static [Played] {
                         frames,
                         units,
                         static_a,
+                        closure_press,
                     });
                 }
             }
@@ -1118,24 +1131,26 @@ fn the_aperture_follows_the_speech_envelope() {
 
 /// The lips never pass through each other along the mouth line while the lip pair is open (1
 /// mm or more), on every head, and the mouth line's smallest opening is never more than the
-/// lip pair's (the lip pair is on the line). At a closure, where the lip pair meets, the
-/// reference head and the MediaPipe face stay within 0.05 mm of contact everywhere. MakeHuman's
-/// lips rest 0.9 mm apart at the midline (the lip pair) but 0.35 mm apart 2 mm to either side
-/// of it (the upper lip's tubercle): when the model (the lip around the midline follows P1 and
-/// P3 alike) brings the lip pair to contact, those neighbours press about 0.5 mm past it, as
-/// pressed lips do (the render of [m] shows closed lips); the bound there is 1 mm.
+/// lip pair's (the lip pair is on the line). At a closure, where the lip pair meets, the lips
+/// press past contact nowhere deeper than in the static bilabial pose (`p1`) itself, + 0.05
+/// mm: the lip around the midline follows P1 and P3 alike, so where it rests nearer closed
+/// than at the lip pair it meets first and presses on. MakeHuman's lips rest 0.92 mm apart at
+/// the lip pair but 0.34 mm 2 mm to either side (the upper lip's tubercle): its `p1` presses
+/// 0.54 mm there, as pressed lips do (the render of [m] shows closed lips). The reference head
+/// and the MediaPipe face press nowhere: their bound is 0.05 mm.
 #[test]
 fn the_lips_never_interpenetrate_along_the_mouth_line() {
     for p in played() {
-        let pressed = if p.head == "makehuman" { -1.0 } else { -0.05 };
+        let pressed = -0.05 - p.closure_press;
         let deepest = p
             .frames
             .iter()
             .map(|f| f.line_min)
             .fold(f32::INFINITY, f32::min);
         eprintln!(
-            "{}: smallest opening along the mouth line {deepest:.2} mm",
-            p.name()
+            "{}: smallest opening along the mouth line {deepest:.2} mm (the static p1 presses {:.2} mm)",
+            p.name(),
+            p.closure_press
         );
         for (k, f) in p.frames.iter().enumerate() {
             let bound = if f.aperture >= 1.0 { -0.05 } else { pressed };
