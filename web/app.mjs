@@ -61,6 +61,9 @@ function surfaceOf(sub) {
   return "matte";
 }
 
+/** The roles inside the mouth (shade.rs darkens them with depth behind the lips). */
+const INTERIOR_ROLES = new Set(["upper-teeth", "lower-teeth", "tongue", "upper-gums", "lower-gums", "mouth-cavity"]);
+
 /** Per-vertex linear albedo, as the desktop render assigns it (shade.rs vertex_materials). */
 function vertexColors(v, rig, positions, normals, subs) {
   const n = v.vertexCount;
@@ -157,8 +160,6 @@ function vertexColors(v, rig, positions, normals, subs) {
   return color;
 }
 
-/** The roles inside the mouth (shade.rs darkens them with depth behind the lips). */
-const INTERIOR_ROLES = new Set(["upper-teeth", "lower-teeth", "tongue", "upper-gums", "lower-gums", "mouth-cavity"]);
 
 // ---------------------------------------------------------------------------------------------
 // The scene.
